@@ -15,17 +15,21 @@
 //! A model is immutable; every computation writes into caller-provided outputs and uses a
 //! workspace ([`Dynamics::Data`]) made once by [`Dynamics::make_data`]. No method allocates.
 
+pub mod base_params;
 pub mod chain;
 #[cfg(feature = "dh")]
 pub mod dh;
 pub mod planar2;
+pub mod regressor;
 pub mod robot;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
+pub use base_params::BaseParameters;
 pub use chain::builtin;
-pub use chain::{Chain, ChainData, ChainParams, JacobianFrame};
+pub use chain::{Chain, ChainData, ChainParams, JacobianFrame, PARAMS_PER_JOINT};
 pub use planar2::{Planar2, Planar2Params};
+pub use regressor::InertialRegressor;
 pub use robot::{Robot, RobotData};
 
 use nalgebra::DMatrix;

@@ -14,6 +14,7 @@
 //! | [`Chain::gravity_torques`] | `g(q)` | RNEA at rest |
 //! | [`Chain::kinetic_energy`], [`Chain::potential_energy`] | `½ qdᵀ M qd`, `−Σ mᵢ gᵀ cᵢ` | |
 //! | [`Chain::forward_kinematics`], [`Chain::jacobian`] | link placements, geometric Jacobians | |
+//! | [`Chain::regressor`] | `Y(q, qd, qdd)` with `Y pi = rnea` | Atkeson et al. 1986; Pinocchio's `computeJointTorqueRegressor` |
 //!
 //! Units: `q` [rad or m], `qd` [rad/s or m/s], `qdd` [rad/s² or m/s²], `tau` [N m or N].
 //!
@@ -34,6 +35,7 @@ mod crba;
 mod energy;
 mod kinematics;
 mod params;
+mod regressor;
 mod rnea;
 pub mod spatial;
 
@@ -42,6 +44,7 @@ pub use params::{
     ChainParams, DEFAULT_GRAVITY, FrameParams, INERTIA_REL_TOL, JointKind, JointLimits,
     JointParams, LinkParams, check_inertia,
 };
+pub use regressor::PARAMS_PER_JOINT;
 pub use spatial::{Force, Inertia, Motion, Se3};
 
 /// The nalgebra of this API (`DMatrix` outputs, `Vector3` parameters), so that callers

@@ -3,6 +3,7 @@
 //! Exit codes: 0 success, 1 a run failed (diverged) or output could not be written, 2 bad
 //! input (command line, scenario file, existing output folder).
 
+mod budget;
 mod commands;
 mod output;
 mod plot;
@@ -90,6 +91,10 @@ pub struct RunOptions {
     /// Write no files; only print.
     #[arg(long, conflicts_with_all = ["out", "force"])]
     pub no_files: bool,
+    /// Refuse a run whose estimated memory exceeds SIZE (e.g. 8G; K, M, G, T are powers of
+    /// 1024) [default: $FUZZYTRACK_MAX_MEMORY, else half of the machine's memory].
+    #[arg(long, value_name = "SIZE")]
+    pub max_memory: Option<String>,
 }
 
 #[derive(Args)]

@@ -360,8 +360,13 @@ pub fn results_csv(scenario: &Scenario, runs: &[RunResult]) -> String {
 }
 
 /// The time series of one run as CSV: `t` and every channel of every joint (`q_ref_1`, ...),
-/// then the controller's internal signals.
-pub fn timeseries_csv(scenario: &Scenario, log: &Log) -> String {
+/// then the controller's internal signals; written to `w` row by row, without holding the
+/// text in memory.
+pub fn write_timeseries_csv(
+    w: &mut dyn std::io::Write,
+    scenario: &Scenario,
+    log: &Log,
+) -> std::io::Result<()> {
     let n = log.dof();
     let unit = command_unit(scenario);
     let torque = unit == "N m";
@@ -384,8 +389,7 @@ pub fn timeseries_csv(scenario: &Scenario, log: &Log) -> String {
             header.push(format!("{name}_{}", i + 1));
         }
     }
-    let mut s = header.join(",");
-    s.push('\n');
+    writeln!(w, "{}", header.join(","))?;
     let columns: Vec<&[f64]> = Channel::ALL
         .iter()
         .flat_map(|&ch| (0..n).map(move |i| log.series(ch, i)))
@@ -393,14 +397,17 @@ pub fn timeseries_csv(scenario: &Scenario, log: &Log) -> String {
             (0..log.internal_names().len()).flat_map(|k| (0..n).map(move |i| log.internal(k, i))),
         )
         .collect();
+    let mut line = String::new();
     for (row, t) in log.time().iter().enumerate() {
-        let _ = write!(s, "{t}");
+        line.clear();
+        let _ = write!(line, "{t}");
         for c in &columns {
-            let _ = write!(s, ",{}", c[row]);
+            let _ = write!(line, ",{}", c[row]);
         }
-        s.push('\n');
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
     }
-    s
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------------

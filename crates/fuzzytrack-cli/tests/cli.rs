@@ -99,7 +99,12 @@ fn an_existing_output_folder_is_kept_unless_forced() {
     std::fs::write(out.join("mine.txt"), "keep me").unwrap();
     let o = run(&["compare", "--out", out.to_str().unwrap(), "--no-figures"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("--force"), "{}", stderr(&o));
+    // --force would not replace it: the message does not suggest it.
+    assert!(
+        stderr(&o).contains("did not write") && !stderr(&o).contains("--force"),
+        "{}",
+        stderr(&o)
+    );
     assert!(out.join("mine.txt").exists());
     let o = run(&[
         "compare",
@@ -108,8 +113,24 @@ fn an_existing_output_folder_is_kept_unless_forced() {
         "--no-figures",
         "--force",
     ]);
+    // A folder fuzzytrack did not write is not replaced, even with --force
+    // (tests/cli_output_safety.rs covers every command and kind of destination).
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(out.join("mine.txt").exists());
+    // One it wrote is.
+    let ours = dir.path().join("ours");
+    let o = run(&["compare", "--out", ours.to_str().unwrap(), "--no-figures"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(out.join("results.json").exists() && !out.join("mine.txt").exists());
+    std::fs::write(ours.join("mine.txt"), "an earlier result").unwrap();
+    let o = run(&[
+        "compare",
+        "--out",
+        ours.to_str().unwrap(),
+        "--no-figures",
+        "--force",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(ours.join("results.json").exists() && !ours.join("mine.txt").exists());
 }
 
 #[test]

@@ -368,6 +368,7 @@ fn plot_writes_parseable_figures_with_labels_legends_and_the_lyapunov_region() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let names = [
+        ".fuzzytrack",
         "input1-e.svg",
         "input2-ed.svg",
         "output1-u.svg",
@@ -382,7 +383,7 @@ fn plot_writes_parseable_figures_with_labels_legends_and_the_lyapunov_region() {
     let mut expected: Vec<String> = names.iter().map(|s| s.to_string()).collect();
     expected.sort();
     assert_eq!(files, expected);
-    for f in names {
+    for f in &names[1..] {
         assert_well_formed(&out.join(f));
     }
 
@@ -479,9 +480,19 @@ fn plot_in_physical_units_labels_the_axes_with_units() {
 fn plot_refuses_an_existing_folder_without_force() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("figs");
-    std::fs::create_dir(&out).unwrap();
-    std::fs::write(out.join("old.txt"), "keep me").unwrap();
     let file = fis("pd-5x5.fis");
+    // An earlier plot (fuzzytrack's folder), with a file added since.
+    let o = run(&[
+        "fis",
+        "plot",
+        &file,
+        "--out",
+        out.to_str().unwrap(),
+        "--resolution",
+        "5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    std::fs::write(out.join("old.txt"), "keep me").unwrap();
     let o = run(&[
         "fis",
         "plot",

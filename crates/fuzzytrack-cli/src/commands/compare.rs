@@ -11,6 +11,13 @@ use crate::{CliError, RunOptions, plot, term};
 /// Runs the comparison and writes its outputs.
 pub fn run(opts: &RunOptions, figures: bool) -> Result<ExitCode, CliError> {
     let scenario = super::scenario_for(opts)?;
+    let controllers: Vec<_> = scenario.controllers.iter().collect();
+    crate::budget::check_runs(
+        &scenario,
+        &controllers,
+        !opts.no_files,
+        opts.max_memory.as_deref(),
+    )?;
     let dest = super::out_dir(opts, &scenario.name);
     // Refuse an existing folder before spending time on the runs.
     let out = if opts.no_files {
@@ -18,7 +25,6 @@ pub fn run(opts: &RunOptions, figures: bool) -> Result<ExitCode, CliError> {
     } else {
         Some(OutputDir::create(&dest, opts.force)?)
     };
-    let controllers: Vec<_> = scenario.controllers.iter().collect();
     term::note(&format!(
         "fuzzytrack: running {} controllers on {} ({}{})",
         controllers.len(),
@@ -99,10 +105,9 @@ pub fn write_outputs(
     )?;
     out.write("scenario.toml", scenario.source.as_bytes())?;
     for r in runs {
-        out.write(
-            &format!("timeseries-{}.csv", r.name),
-            report::timeseries_csv(scenario, &r.log).as_bytes(),
-        )?;
+        out.write_with(&format!("timeseries-{}.csv", r.name), |w| {
+            report::write_timeseries_csv(w, scenario, &r.log)
+        })?;
     }
     if figures {
         for r in runs {

@@ -323,19 +323,9 @@ fn eval(a: &EvalArgs) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// A variable name as part of a file name: letters, digits, `-` and `_` kept.
+/// A variable name as part of a file name.
 fn file_part(name: &str) -> String {
-    let s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
-    if s.is_empty() { "var".into() } else { s }
+    crate::output::safe_name(name, "var")
 }
 
 fn check_plot_args(a: &PlotArgs) -> Result<Option<Scaling>, CliError> {
@@ -396,10 +386,12 @@ fn sign_hint(s: &plot_fis::Surface, alpha: f64) {
 fn plot(a: &PlotArgs) -> Result<ExitCode, CliError> {
     let scaling = check_plot_args(a)?;
     let fis = load(&a.file)?;
-    let stem = a
-        .file
-        .file_stem()
-        .map_or_else(|| "fis".into(), |s| s.to_string_lossy().into_owned());
+    let stem = crate::output::safe_name(
+        &a.file
+            .file_stem()
+            .map_or_else(String::new, |s| s.to_string_lossy().into_owned()),
+        "fis",
+    );
     let dest = a
         .out
         .clone()

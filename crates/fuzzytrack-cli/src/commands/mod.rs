@@ -39,9 +39,23 @@ pub fn scenario_for(opts: &RunOptions) -> Result<Scenario, CliError> {
     Ok(if opts.ideal { s.idealised() } else { s })
 }
 
-/// The output folder: `--out`, or `results/<name>`.
+/// The output folder: `--out`, or `results/<name>` with `name` (taken from the scenario) made
+/// safe as one folder name.
 pub fn out_dir(opts: &RunOptions, default_name: &str) -> PathBuf {
     opts.out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(default_name))
+        .unwrap_or_else(|| PathBuf::from("results").join(default_folder(default_name)))
+}
+
+/// `name` as a folder name under `results/` (see [`crate::output::safe_name`]); says so when
+/// it had to change it.
+pub fn default_folder(name: &str) -> String {
+    let safe = crate::output::safe_name(name, "scenario");
+    if safe != name {
+        crate::term::note(&format!(
+            "fuzzytrack: the name {name:?} is not a plain folder name; writing to results/{safe} \
+             (or choose with --out)"
+        ));
+    }
+    safe
 }

@@ -23,6 +23,12 @@ pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
             names.join(", ")
         )));
     };
+    crate::budget::check_runs(
+        &scenario,
+        &[controller],
+        !opts.no_files,
+        opts.max_memory.as_deref(),
+    )?;
     let dest = super::out_dir(opts, &format!("{}-{}", scenario.name, controller.name));
     let out = if opts.no_files {
         None
@@ -88,6 +94,12 @@ pub fn run_trial(
         Some(_) => format!("{}-{}", scenario.name, controllers[0].name),
         None => scenario.name.clone(),
     };
+    crate::budget::check_runs(
+        &scenario,
+        &controllers,
+        !opts.no_files,
+        opts.max_memory.as_deref(),
+    )?;
     let dest = super::out_dir(opts, &label);
     let out = if opts.no_files {
         None

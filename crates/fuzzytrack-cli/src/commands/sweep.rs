@@ -17,6 +17,7 @@ use fuzzytrack::scenario::Scenario;
 use fuzzytrack::study::results::{self, Blocks, Journal, Manifest};
 use fuzzytrack::study::{Shard, Study, StudyOptions, run as study_run, summary};
 
+use crate::output::marker;
 use crate::{CliError, plot_study, term};
 
 /// Options of `fuzzytrack sweep`.
@@ -54,6 +55,10 @@ pub struct SweepArgs {
     /// Skip the SVG figures.
     #[arg(long)]
     pub no_figures: bool,
+    /// Refuse a study whose estimated memory exceeds SIZE (e.g. 8G) [default:
+    /// $FUZZYTRACK_MAX_MEMORY, else half of the machine's memory].
+    #[arg(long, value_name = "SIZE")]
+    pub max_memory: Option<String>,
 }
 
 fn bad(e: impl std::fmt::Display) -> CliError {
@@ -79,10 +84,9 @@ pub fn load(arg: &str) -> Result<(Scenario, Option<PathBuf>), CliError> {
 /// Runs the sweep.
 pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
     let (scenario, base) = load(&a.scenario)?;
-    let dir = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(format!("{}-study", scenario.name)));
+    let dir = a.out.clone().unwrap_or_else(|| {
+        PathBuf::from("results").join(super::default_folder(&format!("{}-study", scenario.name)))
+    });
     let shard_arg = a
         .shard
         .as_deref()
@@ -125,6 +129,8 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
     let manifest = Manifest::new(&study, shard);
 
     // The folder.
+    let mut dir_real = dir.clone();
+    let mut replace = None;
     if let Some(p) = &previous {
         let mut d = p.differences(&manifest);
         if p.shard.index != manifest.shard.index {
@@ -140,36 +146,58 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
                 d.join("; ")
             )));
         }
-    } else if dir.exists() {
-        if a.force {
-            let is_study = dir.join(results::MANIFEST).exists()
-                || std::fs::read_dir(&dir)
-                    .map(|mut r| r.next().is_none())
-                    .unwrap_or(false);
-            if !is_study {
+    } else if std::fs::symlink_metadata(&dir).is_ok() {
+        // Only a folder fuzzytrack wrote (or an empty one) is deleted or continued; through a
+        // link, the folder it points to (the link is kept).
+        match marker::inspect(&dir) {
+            marker::Existing::Foreign(what) if a.force || a.resume => {
                 return Err(bad(format!(
-                    "{}: exists and is not a study folder; not deleting it",
+                    "{} is {what}: not {}, even with {} (fuzzytrack touches only the folders \
+                     it wrote, which carry a {} file); choose another --out, or move it away \
+                     yourself",
+                    dir.display(),
+                    if a.force { "deleted" } else { "written into" },
+                    if a.force { "--force" } else { "--resume" },
+                    marker::MARKER
+                )));
+            }
+            marker::Existing::Ours { real } | marker::Existing::Empty { real } if a.force => {
+                replace = Some(real.clone());
+                dir_real = real;
+            }
+            _ if a.force || a.resume => {}
+            _ => {
+                return Err(bad(format!(
+                    "study folder {} already exists; continue it with --resume, replace it with --force, or choose another --out",
                     dir.display()
                 )));
             }
-            std::fs::remove_dir_all(&dir)
-                .with_context(|| format!("cannot delete {}", dir.display()))?;
-        } else if !a.resume {
-            return Err(bad(format!(
-                "study folder {} already exists; continue it with --resume, replace it with --force, or choose another --out",
-                dir.display()
-            )));
         }
     }
     study.check_supports().map_err(bad)?;
     let layout = study.layout();
     let shard_trials = study.shard_trials(shard);
     let threads = study_run::default_threads(a.jobs);
+    crate::budget::check_sweep(&study.scenario, threads, a.max_memory.as_deref())?;
     // Every trial of the shard is built once before anything is written or run.
     study_run::validate(&study, &shard_trials, threads).map_err(bad)?;
     if previous.is_none() {
-        std::fs::create_dir_all(&dir)
+        if let Some(old) = &replace {
+            std::fs::remove_dir_all(old)
+                .with_context(|| format!("cannot delete {}", dir.display()))?;
+        }
+        std::fs::create_dir_all(&dir_real)
             .with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    // The marker first (also into a study folder of an earlier version being resumed).
+    if !marker::is_marked(&dir_real) {
+        results::write_atomic(
+            &dir_real.join(marker::MARKER),
+            marker::marker_text().as_bytes(),
+        )
+        .with_context(|| format!("cannot write into {}", dir.display()))?;
+    }
+    if previous.is_none() {
         results::write_atomic(&dir.join(results::SCENARIO), study.source.as_bytes())
             .with_context(|| format!("cannot write into {}", dir.display()))?;
         results::write_atomic(&dir.join(results::MANIFEST), manifest.to_text().as_bytes())
@@ -308,17 +336,7 @@ pub fn report(
             .as_bytes(),
         )?;
         for sens in &s.sensitivity {
-            let name: String = sens
-                .param
-                .chars()
-                .map(|c| {
-                    if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
+            let name = crate::output::safe_name(&sens.param, "param");
             write(
                 &format!("figures/sensitivity-{name}.svg"),
                 plot_study::sensitivity(sens, layout.dof)?.as_bytes(),

@@ -222,13 +222,18 @@ impl Scenario {
         let initial = build::initial(&file.initial, dof).map_err(invalid)?;
         let metrics = build::metrics(&file.metrics).map_err(invalid)?;
         let controllers = build::controllers(&file.controller, &robot, base).map_err(invalid)?;
-        // Everything together, as the simulation will see it.
+        // Everything together, as the simulation will see it. Checked on a run of one period:
+        // the checks do not depend on the length, and the log of a long run is not allocated
+        // just to validate it (a caller estimates its memory first, `sim::Log::bytes_for`).
         Simulation::new(
             robot.clone(),
             rig.clone(),
             trajectory.clone(),
             initial.clone(),
-            sim.clone(),
+            SimConfig {
+                duration: sim.period,
+                ..sim.clone()
+            },
         )
         .map_err(invalid)?;
         Ok(Self {

@@ -127,6 +127,18 @@ impl Log {
         }
     }
 
+    /// The memory [bytes] that [`Log::with_capacity`] allocates for `dof` joints and
+    /// `capacity` samples, plus room for `internals` internal signals per joint (what
+    /// [`Log::reset`] adds for a controller that has them). Computed without allocating, so
+    /// that a caller can refuse a run too large for the machine before it starts.
+    #[must_use]
+    pub fn bytes_for(dof: usize, capacity: usize, internals: usize) -> u64 {
+        let per_sample = 1 + (Channel::ALL.len() + internals) * dof;
+        (per_sample as u64)
+            .saturating_mul(capacity as u64)
+            .saturating_mul(std::mem::size_of::<f64>() as u64)
+    }
+
     /// Clears the log and makes room for a controller's internal signals. Allocates only if
     /// this controller has more internal signals than any before.
     pub fn reset(&mut self, internal_names: &'static [&'static str]) {

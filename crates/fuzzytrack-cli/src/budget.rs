@@ -1,0 +1,433 @@
+//! The memory and disk a run will take, estimated before anything is allocated, against a
+//! limit: `--max-memory SIZE`, else the environment variable `FUZZYTRACK_MAX_MEMORY`, else
+//! half of the machine's memory (or of the process's control-group limit, when lower).
+//!
+//! A run records one row per control sample ([`fuzzytrack::sim::Log::bytes_for`]);
+//! `compare`, `run` and `run --trial` keep every controller's log until the outputs are
+//! written, and a run in progress briefly holds a second copy of its log; `sweep` holds one
+//! log per thread. A run above the limit is refused (bad input, exit code 2) with the
+//! estimate and every way out that really brings it under the limit, each checked before it
+//! is printed: a shorter run, a longer control period, one controller at a time, fewer
+//! threads, a higher limit (only while the estimate fits in the machine's memory).
+
+use anyhow::anyhow;
+use fuzzytrack::scenario::{NamedController, Scenario};
+use fuzzytrack::sim::{Log, SimConfig, Simulation};
+
+use crate::{CliError, term};
+
+/// The environment variable that sets the limit.
+pub const ENV: &str = "FUZZYTRACK_MAX_MEMORY";
+
+/// Bytes in a CSV time series per value written (a number and its comma), measured on the
+/// paper's runs (18-21 bytes); an estimate for the warnings.
+const CSV_BYTES_PER_VALUE: u64 = 21;
+
+/// A time series larger than this gets a warning before the run.
+const CSV_WARN: u64 = 1 << 30;
+
+/// The memory limit in force and where it comes from.
+#[derive(Debug, Clone)]
+pub struct Limit {
+    /// [bytes]
+    pub bytes: u64,
+    /// Where it comes from, for a person.
+    pub from: String,
+    /// The machine's memory [bytes], if it could be read.
+    pub physical: Option<u64>,
+}
+
+/// A size for a person: `512 B`, `3.4 KiB`, `1.9 GiB`.
+#[must_use]
+pub fn human(bytes: u64) -> String {
+    const UNITS: [&str; 5] = ["B", "KiB", "MiB", "GiB", "TiB"];
+    let mut v = bytes as f64;
+    let mut u = 0;
+    while v >= 1024.0 && u + 1 < UNITS.len() {
+        v /= 1024.0;
+        u += 1;
+    }
+    if u == 0 {
+        format!("{bytes} B")
+    } else {
+        format!("{v:.1} {}", UNITS[u])
+    }
+}
+
+/// A size as written on the command line: bytes, or a number with `K`, `M`, `G` or `T`
+/// (powers of 1024; `KB`, `KiB`, ... are the same).
+#[must_use]
+pub fn parse_size(text: &str) -> Option<u64> {
+    let t = text.trim();
+    let split = t
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(t.len());
+    let (num, unit) = t.split_at(split);
+    let x: f64 = num.parse().ok()?;
+    let unit = unit.trim().to_ascii_uppercase();
+    let unit = unit
+        .strip_suffix("IB")
+        .or_else(|| unit.strip_suffix('B'))
+        .unwrap_or(&unit);
+    let exp = match unit {
+        "" => 0,
+        "K" => 1,
+        "M" => 2,
+        "G" => 3,
+        "T" => 4,
+        _ => return None,
+    };
+    let bytes = x * 1024f64.powi(exp);
+    (x.is_finite() && (1.0..1.8e19).contains(&bytes)).then_some(bytes as u64)
+}
+
+/// The machine's memory and, when lower, the control group's limit [bytes].
+#[must_use]
+pub fn physical_memory() -> Option<(u64, &'static str)> {
+    let mut best: Option<(u64, &'static str)> = None;
+    #[cfg(unix)]
+    {
+        // SAFETY: sysconf reads a system constant.
+        let (pages, size) = unsafe {
+            (
+                libc::sysconf(libc::_SC_PHYS_PAGES),
+                libc::sysconf(libc::_SC_PAGESIZE),
+            )
+        };
+        if pages > 0 && size > 0 {
+            best = Some(((pages as u64).saturating_mul(size as u64), "memory"));
+        }
+    }
+    for file in [
+        "/sys/fs/cgroup/memory.max",
+        "/sys/fs/cgroup/memory/memory.limit_in_bytes",
+    ] {
+        if let Some(v) = std::fs::read_to_string(file)
+            .ok()
+            .and_then(|t| t.trim().parse::<u64>().ok())
+            && best.is_none_or(|(b, _)| v < b)
+        {
+            best = Some((v, "control-group memory limit"));
+        }
+    }
+    best
+}
+
+/// The limit in force: `flag` (`--max-memory`), else [`ENV`], else half the memory.
+///
+/// # Errors
+/// Bad input when the flag or the variable is not a size.
+pub fn limit(flag: Option<&str>) -> Result<Limit, CliError> {
+    let physical = physical_memory();
+    let parse = |text: &str, what: &str| {
+        parse_size(text).ok_or_else(|| {
+            CliError::BadInput(anyhow!(
+                "{what} {text:?}: not a size (give bytes, or a number with K, M, G or T, e.g. 8G)"
+            ))
+        })
+    };
+    let (bytes, from) = if let Some(f) = flag {
+        (parse(f, "--max-memory")?, "set by --max-memory".to_owned())
+    } else if let Some(v) = std::env::var(ENV).ok().filter(|v| !v.trim().is_empty()) {
+        (parse(&v, ENV)?, format!("set by {ENV}"))
+    } else if let Some((m, what)) = physical {
+        (
+            m / 2,
+            format!("half of this machine's {} of {what}", human(m)),
+        )
+    } else {
+        (
+            8 << 30,
+            "a default: this machine's memory could not be read".to_owned(),
+        )
+    };
+    Ok(Limit {
+        bytes,
+        from,
+        physical: physical.map(|p| p.0),
+    })
+}
+
+/// The memory of running `logs` (one log size per run, in order) `threads` at a time and
+/// keeping every log: the logs of earlier runs, plus two copies of each log in flight.
+fn peak_kept(logs: &[u64], threads: usize) -> u64 {
+    let mut kept = 0u64;
+    let mut peak = 0u64;
+    for chunk in logs.chunks(threads.max(1)) {
+        let s: u64 = chunk.iter().sum();
+        peak = peak.max(kept + 2 * s);
+        kept += s;
+    }
+    peak
+}
+
+/// Rounds `x` to two significant digits, down or up.
+fn round2(x: f64, up: bool) -> f64 {
+    if x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powf(x.log10().floor() - 1.0);
+    let r = if up {
+        (x / scale).ceil()
+    } else {
+        (x / scale).floor()
+    };
+    // Printing through a string strips the binary noise of the product.
+    format!("{:.12e}", r * scale).parse().unwrap_or(x)
+}
+
+/// Whether `scenario` accepts run settings `sim` (the length and the period; the checks run
+/// on one period, as loading does).
+fn accepts(scenario: &Scenario, sim: &SimConfig) -> bool {
+    sim.validate().is_ok()
+        && Simulation::new(
+            scenario.robot.clone(),
+            scenario.rig.clone(),
+            scenario.trajectory.clone(),
+            scenario.initial.clone(),
+            SimConfig {
+                duration: sim.period,
+                ..sim.clone()
+            },
+        )
+        .is_ok()
+}
+
+/// How a refused run could fit: (text, how to apply it) lines.
+struct WaysOut(Vec<String>);
+
+/// `[sim]` changes that bring `bytes_per_sample * samples` under `limit`, checked.
+fn sim_ways(scenario: &Scenario, bytes_per_sample: f64, limit: u64, ways: &mut WaysOut) {
+    let s = &scenario.sim;
+    let fit_samples = (limit as f64 / bytes_per_sample).floor();
+    let duration = round2(fit_samples * s.period, false);
+    let shorter = SimConfig {
+        duration,
+        ..s.clone()
+    };
+    if duration >= s.period && accepts(scenario, &shorter) {
+        ways.0.push(format!(
+            "a shorter run: set sim.duration = {duration} (seconds) or less in the scenario"
+        ));
+    }
+    if fit_samples >= 1.0 {
+        let period = round2(s.duration / fit_samples, true);
+        let substeps = ((s.substeps as f64) * period / s.period).ceil() as usize;
+        let longer = SimConfig {
+            period,
+            substeps,
+            ..s.clone()
+        };
+        if period > s.period && accepts(scenario, &longer) {
+            ways.0.push(format!(
+                "a longer control period (it changes the experiment): set sim.period = {period} \
+                 and sim.substeps = {substeps} (the same integration step) in the scenario"
+            ));
+        }
+    }
+}
+
+/// The higher limit that fits `need`, if the machine has the memory for it.
+fn higher_limit(need: u64, limit: &Limit, ways: &mut WaysOut) {
+    if limit
+        .physical
+        .is_some_and(|p| (need as f64) < 0.8 * p as f64)
+    {
+        let mib = need.div_ceil(1 << 20) + 1;
+        let text = if mib >= 10 * 1024 {
+            format!("{}G", mib.div_ceil(1024))
+        } else {
+            format!("{mib}M")
+        };
+        ways.0.push(format!(
+            "a higher limit: --max-memory {text} (or {ENV}={text})"
+        ));
+    }
+}
+
+fn refuse(scenario: &Scenario, need: u64, what: &str, limit: &Limit, ways: &WaysOut) -> CliError {
+    let mut text = format!(
+        "{}: this would need about {} of memory ({what}), over the limit of {} ({}; change it with --max-memory SIZE or {ENV})",
+        scenario.origin,
+        human(need),
+        human(limit.bytes),
+        limit.from
+    );
+    if ways.0.is_empty() {
+        text.push_str("; no shorter run or longer period of this scenario fits");
+    } else {
+        text.push_str(". Ways out:");
+        for w in &ways.0 {
+            text.push_str("\n  - ");
+            text.push_str(w);
+        }
+    }
+    CliError::BadInput(anyhow!(text))
+}
+
+/// Internal signals of a controller (the extra log channels per joint).
+fn internals(c: &NamedController) -> usize {
+    c.build().map_or(0, |b| b.internal_names().len())
+}
+
+/// The threads `compare` and `run` use (see `report::run_all`).
+fn run_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+}
+
+/// Checks that running `controllers` of `scenario` (as `compare`, `run` and `run --trial`
+/// do) fits the memory limit, and warns of large time series when `files` are written.
+///
+/// # Errors
+/// Bad input, with the estimate and the ways out, when it does not fit.
+pub fn check_runs(
+    scenario: &Scenario,
+    controllers: &[&NamedController],
+    files: bool,
+    max_memory: Option<&str>,
+) -> Result<(), CliError> {
+    let limit = limit(max_memory)?;
+    let dof = scenario.rig.dof();
+    let samples = scenario.sim.samples();
+    let logs: Vec<u64> = controllers
+        .iter()
+        .map(|c| Log::bytes_for(dof, samples, internals(c)))
+        .collect();
+    let threads = run_threads();
+    let need = peak_kept(&logs, threads);
+    if need > limit.bytes {
+        let mut ways = WaysOut(Vec::new());
+        sim_ways(
+            scenario,
+            need as f64 / samples as f64,
+            limit.bytes,
+            &mut ways,
+        );
+        if controllers.len() > 1 {
+            let (i, one) = logs
+                .iter()
+                .enumerate()
+                .max_by_key(|(_, b)| **b)
+                .map(|(i, b)| (i, 2 * b))
+                .unwrap_or((0, 0));
+            if one <= limit.bytes {
+                let scenario_arg = if let Some(name) = scenario.origin.strip_prefix("builtin:") {
+                    name.to_owned()
+                } else {
+                    scenario.origin.clone()
+                };
+                ways.0.push(format!(
+                    "one controller at a time, e.g. fuzzytrack run --controller {} {scenario_arg}",
+                    controllers[i].name
+                ));
+            }
+        }
+        higher_limit(need, &limit, &mut ways);
+        let what = format!(
+            "{} run{} of {samples} samples, {} per log, every log kept for the outputs",
+            controllers.len(),
+            if controllers.len() == 1 { "" } else { "s" },
+            human(logs.iter().copied().max().unwrap_or(0))
+        );
+        return Err(refuse(scenario, need, &what, &limit, &ways));
+    }
+    if files {
+        let values: u64 = controllers
+            .iter()
+            .map(|c| 1 + ((fuzzytrack::sim::Channel::ALL.len() + internals(c)) * dof) as u64)
+            .sum();
+        let csv = values * (samples as u64 + 1) * CSV_BYTES_PER_VALUE;
+        if csv > CSV_WARN {
+            term::note(&format!(
+                "warning: this will write about {} of time series (timeseries-*.csv); --no-files writes none",
+                human(csv)
+            ));
+        }
+    }
+    if need > limit.bytes / 2 {
+        term::note(&format!(
+            "warning: this will use about {} of memory (the limit is {})",
+            human(need),
+            human(limit.bytes)
+        ));
+    }
+    Ok(())
+}
+
+/// Checks that a study of `scenario` on `threads` threads (one log each) fits the limit.
+///
+/// # Errors
+/// Bad input, with the estimate and the ways out, when it does not fit.
+pub fn check_sweep(
+    scenario: &Scenario,
+    threads: usize,
+    max_memory: Option<&str>,
+) -> Result<(), CliError> {
+    let limit = limit(max_memory)?;
+    let dof = scenario.rig.dof();
+    let samples = scenario.sim.samples();
+    let most = scenario
+        .controllers
+        .iter()
+        .map(internals)
+        .max()
+        .unwrap_or(0);
+    let log = Log::bytes_for(dof, samples, most);
+    let need = log.saturating_mul(threads as u64);
+    if need <= limit.bytes {
+        return Ok(());
+    }
+    let mut ways = WaysOut(Vec::new());
+    let jobs = limit.bytes / log.max(1);
+    if jobs >= 1 && (jobs as usize) < threads {
+        ways.0.push(format!("fewer threads: --jobs {jobs}"));
+    }
+    sim_ways(
+        scenario,
+        need as f64 / samples as f64,
+        limit.bytes,
+        &mut ways,
+    );
+    higher_limit(need, &limit, &mut ways);
+    let what = format!(
+        "{threads} thread{} each logging {samples} samples, {} per log",
+        if threads == 1 { "" } else { "s" },
+        human(log)
+    );
+    Err(refuse(scenario, need, &what, &limit, &ways))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_in_powers_of_1024() {
+        assert_eq!(parse_size("512"), Some(512));
+        assert_eq!(parse_size("8M"), Some(8 << 20));
+        assert_eq!(parse_size("8 MiB"), Some(8 << 20));
+        assert_eq!(parse_size("1.5g"), Some(3 << 29));
+        assert_eq!(parse_size("2TB"), Some(2 << 40));
+        for bad in ["", "M", "-1G", "1X", "nan", "0"] {
+            assert_eq!(parse_size(bad), None, "{bad}");
+        }
+        assert_eq!(human(512), "512 B");
+        assert_eq!(human(3 << 29), "1.5 GiB");
+    }
+
+    #[test]
+    fn kept_logs_and_the_copies_in_flight() {
+        // Two threads, four runs of 10: 2*(10+10) for the first pair, 20 + 2*(10+10) after.
+        assert_eq!(peak_kept(&[10, 10, 10, 10], 2), 60);
+        assert_eq!(peak_kept(&[10], 8), 20);
+        assert_eq!(peak_kept(&[5, 1, 1], 1), 10);
+        assert_eq!(peak_kept(&[1, 1, 5], 1), 12);
+    }
+
+    #[test]
+    fn two_significant_digits() {
+        assert_eq!(round2(4734.2, false), 4700.0);
+        assert_eq!(round2(0.02131, true), 0.022);
+        assert_eq!(round2(0.001, true), 0.001);
+    }
+}

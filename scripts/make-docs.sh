@@ -1,19 +1,30 @@
 #!/usr/bin/env bash
-# Regenerates the results quoted in README.md and docs/reproduction.md: the paper's experiment
-# on the full digital twin and on the idealised rig, with rule-base fuzzy controllers, and the
-# PUMA 560 study; tables, JSON and figures under docs/results/. Run from anywhere; takes a few seconds after the build.
+# Regenerates the results quoted in README.md and docs/reproduction.md: every output listed in
+# docs/results/commands.txt (the paper's experiment on the full digital twin and on the
+# idealised rig, with rule-base fuzzy controllers, the PUMA 560 study, the paper's rule base)
+# with its table in docs/results/NAME.txt and its JSON and figures in docs/results/NAME/, and
+# the README's copy of the paper's table. Run from anywhere; takes a few seconds after the
+# build. `cargo test --release` (docs_golden) fails until this is rerun after a change that
+# moves a published number.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q -p fuzzytrack-cli
 bin=target/release/fuzzytrack
 mkdir -p docs/results
-$bin compare --out docs/results/paper --force > docs/results/paper.txt
-$bin compare --ideal --out docs/results/paper-ideal --force > docs/results/paper-ideal.txt
-$bin compare paper-fis --out docs/results/paper-fis --force > docs/results/paper-fis.txt
-$bin compare scenarios/puma560.toml --out docs/results/puma560 --force > docs/results/puma560.txt
-# The paper's rule base with joint 1's gains: surface and Lyapunov map (eq. 24).
-$bin fis plot fis/paper-4rule.fis --e-scale 10 --ed-scale 0.05 --output-scale 5 --alpha 1 \
-    --out docs/results/fis-paper-4rule --force > docs/results/fis-paper-4rule.txt
+while read -r name args; do
+    [[ -z $name || $name == \#* ]] && continue
+    # shellcheck disable=SC2086
+    $bin $args --out "docs/results/$name" --force > "docs/results/$name.txt"
+done < docs/results/commands.txt
 # The time series are large and reproducible: keep only tables, JSON and figures in the repo.
 rm -f docs/results/*/timeseries-*.csv
-echo "wrote docs/results/{paper,paper-ideal,paper-fis,puma560}{.txt,/}"
+# The README quotes the tracking-error table of the paper's experiment: the block after the
+# marker line, up to the closing fence, is replaced by that table.
+table=$(awk '/^Tracking error/{on=1} /^Command over/{exit} on' docs/results/paper.txt)
+awk -v table="$table" '
+    fence == 1 && /^```/ { print table; print; fence = 2; next }
+    fence == 1 { next }
+    { print }
+    /^<!-- from docs\/results\/paper.txt/ { getline; print; fence = 1 }
+' README.md > README.md.tmp && mv README.md.tmp README.md
+echo "wrote docs/results/{$(grep -v '^#' docs/results/commands.txt | awk 'NF{print $1}' | paste -sd,)}{.txt,/} and README.md's table"

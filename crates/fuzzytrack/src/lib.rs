@@ -10,7 +10,8 @@
 //!   computed torque, sliding mode;
 //! - [`trajectory`]: reference trajectories;
 //! - [`sim`]: the sampled-data loop that ties them together and records every sample;
-//! - [`metrics`]: the paper's performance measures and more.
+//! - [`metrics`]: the paper's performance measures and more;
+//! - [`study`] and [`tune`]: robustness studies and equal-budget gain tuning over scenarios.
 
 pub mod control;
 pub mod error;
@@ -24,5 +25,7 @@ pub mod sim;
 #[cfg(feature = "scenario")]
 pub mod study;
 pub mod trajectory;
+#[cfg(feature = "tune")]
+pub mod tune;
 
 pub use error::ParamError;

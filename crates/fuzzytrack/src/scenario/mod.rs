@@ -136,6 +136,8 @@ pub struct Scenario {
     pub controllers: Vec<NamedController>,
     /// The raw `[study]` table, if the file has one (see `fuzzytrack::study`).
     pub study: Option<toml::Table>,
+    /// The raw `[tune]` table, if the file has one (see `fuzzytrack::tune`).
+    pub tune: Option<toml::Table>,
 }
 
 impl Scenario {
@@ -249,6 +251,7 @@ impl Scenario {
             metrics,
             controllers,
             study: file.study,
+            tune: file.tune,
         })
     }
 

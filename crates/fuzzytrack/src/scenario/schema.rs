@@ -104,6 +104,9 @@ pub struct ScenarioFile {
     /// ignores it).
     #[serde(default)]
     pub study: Option<toml::Table>,
+    /// Gain-tuning settings (read by `fuzzytrack::tune`; a plain run ignores it).
+    #[serde(default)]
+    pub tune: Option<toml::Table>,
 }
 
 /// `[scenario]`

@@ -9,8 +9,10 @@ mod output;
 mod plot;
 mod plot_fis;
 mod plot_study;
+mod plot_tune;
 mod report;
 mod term;
+mod tune_report;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -56,6 +58,9 @@ enum Command {
     Run(RunArgs),
     /// Run a robustness study (the scenario's [study]): every controller on every trial.
     Sweep(commands::sweep::SweepArgs),
+    /// Tune the controllers' gains with an equal budget (nominal or over a study's trials),
+    /// then compare them and validate them on fresh trials.
+    Tune(commands::tune::TuneArgs),
     /// Combine the shard folders of a study (`sweep --shard K/N`) into one.
     Merge(commands::merge::MergeArgs),
     /// Show, list or check scenarios.
@@ -154,6 +159,7 @@ fn main() -> ExitCode {
         },
         Command::Sweep(a) => commands::sweep::run(&a),
         Command::Merge(a) => commands::merge::run(&a),
+        Command::Tune(a) => commands::tune::run(&a),
         Command::Scenario(ScenarioCommand::Show { name }) => commands::scenario::show(name),
         Command::Scenario(ScenarioCommand::List) => commands::scenario::list(),
         Command::Scenario(ScenarioCommand::Check { scenario }) => {

@@ -7,6 +7,7 @@ pub mod robot;
 pub mod run;
 pub mod scenario;
 pub mod sweep;
+pub mod tune;
 
 use std::path::{Path, PathBuf};
 

@@ -255,6 +255,12 @@ impl Problem {
         }
     }
 
+    /// Joints of the robot.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
     /// Number of cases (1 nominal, K robust).
     #[must_use]
     pub fn cases(&self) -> usize {
@@ -382,7 +388,8 @@ impl Problem {
             .iter()
             .zip(&worst)
             .map(|(c, v)| if v.is_nan() { 0.0 } else { c.violation(*v) })
-            .sum();
+            .sum::<f64>()
+            + 0.0; // an empty sum is -0.0
         if diverged > 0 {
             return Evaluation {
                 status: Status::Diverged,

@@ -11,6 +11,8 @@
 
 use std::collections::BTreeMap;
 
+pub use rayon::ThreadPool;
+
 use super::TuneError;
 use super::evaluate::{Evaluation, Problem, Status};
 use super::optimize::{self, PsoSettings};
@@ -148,4 +150,18 @@ pub fn best_so_far(records: &[Record]) -> Vec<f64> {
             best
         })
         .collect()
+}
+
+/// A pool of `threads` threads for [`search`].
+///
+/// # Errors
+/// [`TuneError::Spec`] on `--jobs` when the threads cannot be started.
+pub fn pool(threads: usize) -> Result<ThreadPool, TuneError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.max(1))
+        .build()
+        .map_err(|e| TuneError::Spec {
+            key: "--jobs".into(),
+            message: format!("cannot start {threads} threads: {e}"),
+        })
 }

@@ -46,6 +46,7 @@ pub fn convergence(runs: &[(&str, &[Record])], objective: &str, title: &str) -> 
         chart
             .configure_mesh()
             .x_desc("evaluations")
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc(format!("best feasible {objective}"))
             .y_label_formatter(&|v| format!("{v:.2e}"))
             .draw()
@@ -112,6 +113,7 @@ pub fn convergence_one(
         chart
             .configure_mesh()
             .x_desc("evaluations")
+            .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc(objective.to_owned())
             .y_label_formatter(&|v| format!("{v:.2e}"))
             .draw()

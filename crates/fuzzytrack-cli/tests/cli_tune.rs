@@ -1,0 +1,283 @@
+//! `fuzzytrack tune` end to end on real files: a tune killed mid-search (a real SIGKILL of the
+//! child) and resumed with another thread count ends with the same evaluations, byte for
+//! byte, as an uninterrupted one; the budget is counted exactly; the tuned scenario runs and
+//! reproduces the tuned objective; robust tunes and the hold-out study run; bad input exits 2
+//! naming the key or option.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
+    c.env("NO_COLOR", "1").env_remove("SLURM_CPUS_PER_TASK");
+    c
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// The built-in robustness study (the paper's scenario and its [study]), shortened to
+/// `duration` s runs measured from a fifth of that, and without its trial count when
+/// `trials` is None.
+fn short_scenario(dir: &Path, name: &str, duration: f64, trials: Option<usize>) -> PathBuf {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/robustness.toml"
+    ))
+    .unwrap();
+    let text = text
+        .replace(
+            "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",
+            &format!("duration = {duration:?}"),
+        )
+        .replace(
+            "window_start = 2.0",
+            &format!("window_start = {:?}", duration / 5.0),
+        )
+        .replace(
+            "trials = 2000               # `--trials` overrides",
+            &trials.map_or_else(String::new, |t| format!("trials = {t}")),
+        );
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn tune(s: &Path, out: &Path, extra: &[&str]) -> Output {
+    bin()
+        .args(["tune", s.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn rows(p: &Path) -> usize {
+    std::fs::read_to_string(p).map_or(0, |t| t.lines().count().saturating_sub(1))
+}
+
+#[test]
+fn a_killed_tune_resumes_to_the_same_evaluations() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 1.0, Some(8));
+    let args = [
+        "--controller",
+        "FLC",
+        "--budget",
+        "200",
+        "--holdout",
+        "0",
+        "--no-figures",
+    ];
+    let full = dir.path().join("full");
+    let o = tune(&s, &full, &[&args[..], &["--jobs", "2"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let evaluations = full.join("evaluations-FLC.csv");
+    assert_eq!(rows(&evaluations), 200, "the budget is exact");
+
+    let killed = dir.path().join("killed");
+    let mut child = bin()
+        .args(["tune", s.to_str().unwrap(), "--out", killed.to_str().unwrap()])
+        .args(args)
+        .args(["--jobs", "2"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = killed.join("journal-FLC.csv");
+    let start = Instant::now();
+    while rows(&journal) < 50 {
+        assert!(start.elapsed() < Duration::from_secs(120), "the journal never filled");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the tune ended before it could be killed"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(!killed.join("evaluations-FLC.csv").exists(), "killed mid-search");
+    let partial = rows(&journal);
+    assert!(partial < 200, "killed mid-search ({partial} rows)");
+
+    let o = tune(&s, &killed, &[&args[..], &["--jobs", "1", "--resume"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("already in the folder"), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(&evaluations).unwrap(),
+        std::fs::read(killed.join("evaluations-FLC.csv")).unwrap(),
+        "resumed with another thread count, byte for byte the uninterrupted search"
+    );
+    assert_eq!(
+        std::fs::read(full.join("tuned.toml")).unwrap(),
+        std::fs::read(killed.join("tuned.toml")).unwrap()
+    );
+
+    // A resume with another objective is refused, naming what changed.
+    let o = tune(
+        &s,
+        &killed,
+        &[&args[..], &["--resume", "--objective", "sum(e_max)"]].concat(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("objective"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_tuned_scenario_runs_and_reproduces_the_objective() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 1.0, Some(8));
+    let out = dir.path().join("t");
+    let o = tune(
+        &s,
+        &out,
+        &["--all", "--budget", "40", "--holdout", "0", "--jobs", "2"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("tune.json")).unwrap()).unwrap();
+    for c in summary["controllers"].as_array().unwrap() {
+        assert_eq!(c["evaluations"], 40, "every controller gets the same budget");
+        assert_eq!(c["runs"], 40);
+    }
+    for f in ["tuned.toml", "tune.md", "figures/convergence.svg", "figures/convergence-SMC.svg"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // The tuned scenario keeps the file's comments and runs; its measures are those the
+    // tune reported.
+    let tuned = std::fs::read_to_string(out.join("tuned.toml")).unwrap();
+    assert!(tuned.contains("# [V/rad]"), "comments kept");
+    assert!(tuned.contains("gains tuned by `fuzzytrack tune`"));
+    let o = run(&["compare", out.join("tuned.toml").to_str().unwrap(), "--json", "--no-files"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let results: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for (i, c) in summary["controllers"].as_array().unwrap().iter().enumerate() {
+        let r = &results["controllers"][i];
+        assert_eq!(r["name"], c["name"]);
+        let rms: f64 = r["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["error"]["rms_rad"].as_f64().unwrap())
+            .sum();
+        let objective = c["tuned"]["objective"].as_f64().unwrap();
+        assert!(
+            (rms - objective).abs() <= 1e-12 * objective.max(1e-300),
+            "{}: compare says {rms}, the tune {objective}",
+            c["name"]
+        );
+    }
+}
+
+#[test]
+fn a_robust_tune_validates_on_fresh_trials() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 0.5, Some(8));
+    let out = dir.path().join("r");
+    let o = tune(
+        &s,
+        &out,
+        &[
+            "--controller",
+            "PD",
+            "--budget",
+            "20",
+            "--robust",
+            s.to_str().unwrap(),
+            "--trials",
+            "3",
+            "--statistic",
+            "cvar:0.5",
+            "--constraint",
+            "max(tv) <= 1e6",
+            "--holdout",
+            "6",
+            "--no-figures",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("tune.json")).unwrap()).unwrap();
+    assert_eq!(summary["controllers"][0]["runs"], 60, "20 evaluations of 3 trials");
+    let holdout: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(out.join("holdout/summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(holdout["trials"], 6);
+    assert_eq!(holdout["seed"], "20261214", "the study's seed + 1");
+    let names: Vec<&str> = holdout["controllers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["PD", "FLC", "CTC", "SMC", "PD-given"]);
+    assert!(std::fs::read_to_string(out.join("tune.md")).unwrap().contains("| PD | PD-given |"));
+}
+
+#[test]
+fn an_impossible_constraint_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 0.5, Some(8));
+    let out = dir.path().join("c");
+    let o = tune(
+        &s,
+        &out,
+        &[
+            "--controller",
+            "PD",
+            "--budget",
+            "20",
+            "--constraint",
+            "max(u_peak) <= 1e-6",
+            "--holdout",
+            "0",
+            "--no-figures",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no feasible gains found for PD"), "{}", stderr(&o));
+    let md = std::fs::read_to_string(out.join("tune.md")).unwrap();
+    assert!(md.contains("no feasible gains found"), "{md}");
+}
+
+#[test]
+fn bad_input_exits_2_naming_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 0.5, Some(8));
+    let no_trials = short_scenario(dir.path(), "n.toml", 0.5, None);
+    let out = dir.path().join("x");
+    let o = out.to_str().unwrap();
+    let sp = s.to_str().unwrap();
+    for (args, expect) in [
+        (vec!["--controller", "PD", "--bounds", "PD.kp=5:1"], "--bounds PD.kp=5:1"),
+        (vec!["--controller", "PD", "--bounds", "PD.kq=1:5"], "not a tunable gain"),
+        (vec!["--controller", "PD", "--bounds", "XYZ.kp=1:5"], "no controller named"),
+        (vec!["--controller", "PD", "--objective", "sum(rmss)"], "--objective"),
+        (vec!["--controller", "PD", "--constraint", "max(tvv) <= 3"], "--constraint"),
+        (vec!["--controller", "PD", "--constraint", "max(tv) < 3"], "--constraint"),
+        (vec!["--controller", "NOPE"], "--controller"),
+        (vec!["--controller", "PD", "--statistic", "median"], "--statistic"),
+        (
+            vec!["--controller", "PD", "--robust", no_trials.to_str().unwrap()],
+            "study.trials",
+        ),
+        (vec!["--controller", "PD", "--robust", "paper"], "no [study]"),
+        (vec!["--controller", "PD", "--budget", "5"], "--budget"),
+    ] {
+        let mut a = vec!["tune", sp, "--out", o, "--holdout", "0"];
+        if !args.contains(&"--budget") {
+            a.extend(["--budget", "20"]);
+        }
+        a.extend(args.iter().copied());
+        let r = run(&a);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {}", stderr(&r));
+        assert!(stderr(&r).contains(expect), "{args:?}: {}", stderr(&r));
+        assert!(!out.exists(), "{args:?}: nothing written for bad input");
+    }
+}

@@ -69,7 +69,7 @@ fn a_killed_tune_resumes_to_the_same_evaluations() {
         "--controller",
         "FLC",
         "--budget",
-        "200",
+        "400",
         "--holdout",
         "0",
         "--no-figures",
@@ -78,11 +78,16 @@ fn a_killed_tune_resumes_to_the_same_evaluations() {
     let o = tune(&s, &full, &[&args[..], &["--jobs", "2"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let evaluations = full.join("evaluations-FLC.csv");
-    assert_eq!(rows(&evaluations), 200, "the budget is exact");
+    assert_eq!(rows(&evaluations), 400, "the budget is exact");
 
     let killed = dir.path().join("killed");
     let mut child = bin()
-        .args(["tune", s.to_str().unwrap(), "--out", killed.to_str().unwrap()])
+        .args([
+            "tune",
+            s.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+        ])
         .args(args)
         .args(["--jobs", "2"])
         .stdout(Stdio::null())
@@ -92,7 +97,10 @@ fn a_killed_tune_resumes_to_the_same_evaluations() {
     let journal = killed.join("journal-FLC.csv");
     let start = Instant::now();
     while rows(&journal) < 50 {
-        assert!(start.elapsed() < Duration::from_secs(120), "the journal never filled");
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "the journal never filled"
+        );
         assert!(
             child.try_wait().unwrap().is_none(),
             "the tune ended before it could be killed"
@@ -101,13 +109,24 @@ fn a_killed_tune_resumes_to_the_same_evaluations() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    assert!(!killed.join("evaluations-FLC.csv").exists(), "killed mid-search");
+    assert!(
+        !killed.join("evaluations-FLC.csv").exists(),
+        "killed mid-search"
+    );
     let partial = rows(&journal);
-    assert!(partial < 200, "killed mid-search ({partial} rows)");
+    assert!(partial < 400, "killed mid-search ({partial} rows)");
 
-    let o = tune(&s, &killed, &[&args[..], &["--jobs", "1", "--resume"]].concat());
+    let o = tune(
+        &s,
+        &killed,
+        &[&args[..], &["--jobs", "1", "--resume"]].concat(),
+    );
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("already in the folder"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("already in the folder"),
+        "{}",
+        stderr(&o)
+    );
     assert_eq!(
         std::fs::read(&evaluations).unwrap(),
         std::fs::read(killed.join("evaluations-FLC.csv")).unwrap(),
@@ -142,10 +161,18 @@ fn the_tuned_scenario_runs_and_reproduces_the_objective() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("tune.json")).unwrap()).unwrap();
     for c in summary["controllers"].as_array().unwrap() {
-        assert_eq!(c["evaluations"], 40, "every controller gets the same budget");
+        assert_eq!(
+            c["evaluations"], 40,
+            "every controller gets the same budget"
+        );
         assert_eq!(c["runs"], 40);
     }
-    for f in ["tuned.toml", "tune.md", "figures/convergence.svg", "figures/convergence-SMC.svg"] {
+    for f in [
+        "tuned.toml",
+        "tune.md",
+        "figures/convergence.svg",
+        "figures/convergence-SMC.svg",
+    ] {
         assert!(out.join(f).exists(), "{f}");
     }
     // The tuned scenario keeps the file's comments and runs; its measures are those the
@@ -153,10 +180,20 @@ fn the_tuned_scenario_runs_and_reproduces_the_objective() {
     let tuned = std::fs::read_to_string(out.join("tuned.toml")).unwrap();
     assert!(tuned.contains("# [V/rad]"), "comments kept");
     assert!(tuned.contains("gains tuned by `fuzzytrack tune`"));
-    let o = run(&["compare", out.join("tuned.toml").to_str().unwrap(), "--json", "--no-files"]);
+    let o = run(&[
+        "compare",
+        out.join("tuned.toml").to_str().unwrap(),
+        "--json",
+        "--no-files",
+    ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let results: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
-    for (i, c) in summary["controllers"].as_array().unwrap().iter().enumerate() {
+    for (i, c) in summary["controllers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
         let r = &results["controllers"][i];
         assert_eq!(r["name"], c["name"]);
         let rms: f64 = r["joints"]
@@ -203,11 +240,13 @@ fn a_robust_tune_validates_on_fresh_trials() {
     assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("tune.json")).unwrap()).unwrap();
-    assert_eq!(summary["controllers"][0]["runs"], 60, "20 evaluations of 3 trials");
-    let holdout: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("holdout/summary.json")).unwrap(),
-    )
-    .unwrap();
+    assert_eq!(
+        summary["controllers"][0]["runs"], 60,
+        "20 evaluations of 3 trials"
+    );
+    let holdout: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("holdout/summary.json")).unwrap())
+            .unwrap();
     assert_eq!(holdout["trials"], 6);
     assert_eq!(holdout["seed"], "20261214", "the study's seed + 1");
     let names: Vec<&str> = holdout["controllers"]
@@ -217,7 +256,11 @@ fn a_robust_tune_validates_on_fresh_trials() {
         .map(|c| c["name"].as_str().unwrap())
         .collect();
     assert_eq!(names, ["PD", "FLC", "CTC", "SMC", "PD-given"]);
-    assert!(std::fs::read_to_string(out.join("tune.md")).unwrap().contains("| PD | PD-given |"));
+    assert!(
+        std::fs::read_to_string(out.join("tune.md"))
+            .unwrap()
+            .contains("| PD | PD-given |")
+    );
 }
 
 #[test]
@@ -241,7 +284,11 @@ fn an_impossible_constraint_is_reported() {
         ],
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("no feasible gains found for PD"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no feasible gains found for PD"),
+        "{}",
+        stderr(&o)
+    );
     let md = std::fs::read_to_string(out.join("tune.md")).unwrap();
     assert!(md.contains("no feasible gains found"), "{md}");
 }
@@ -255,19 +302,48 @@ fn bad_input_exits_2_naming_the_key() {
     let o = out.to_str().unwrap();
     let sp = s.to_str().unwrap();
     for (args, expect) in [
-        (vec!["--controller", "PD", "--bounds", "PD.kp=5:1"], "--bounds PD.kp=5:1"),
-        (vec!["--controller", "PD", "--bounds", "PD.kq=1:5"], "not a tunable gain"),
-        (vec!["--controller", "PD", "--bounds", "XYZ.kp=1:5"], "no controller named"),
-        (vec!["--controller", "PD", "--objective", "sum(rmss)"], "--objective"),
-        (vec!["--controller", "PD", "--constraint", "max(tvv) <= 3"], "--constraint"),
-        (vec!["--controller", "PD", "--constraint", "max(tv) < 3"], "--constraint"),
-        (vec!["--controller", "NOPE"], "--controller"),
-        (vec!["--controller", "PD", "--statistic", "median"], "--statistic"),
         (
-            vec!["--controller", "PD", "--robust", no_trials.to_str().unwrap()],
+            vec!["--controller", "PD", "--bounds", "PD.kp=5:1"],
+            "--bounds PD.kp=5:1",
+        ),
+        (
+            vec!["--controller", "PD", "--bounds", "PD.kq=1:5"],
+            "not a tunable gain",
+        ),
+        (
+            vec!["--controller", "PD", "--bounds", "XYZ.kp=1:5"],
+            "no controller named",
+        ),
+        (
+            vec!["--controller", "PD", "--objective", "sum(rmss)"],
+            "--objective",
+        ),
+        (
+            vec!["--controller", "PD", "--constraint", "max(tvv) <= 3"],
+            "--constraint",
+        ),
+        (
+            vec!["--controller", "PD", "--constraint", "max(tv) < 3"],
+            "--constraint",
+        ),
+        (vec!["--controller", "NOPE"], "--controller"),
+        (
+            vec!["--controller", "PD", "--statistic", "median"],
+            "--statistic",
+        ),
+        (
+            vec![
+                "--controller",
+                "PD",
+                "--robust",
+                no_trials.to_str().unwrap(),
+            ],
             "study.trials",
         ),
-        (vec!["--controller", "PD", "--robust", "paper"], "no [study]"),
+        (
+            vec!["--controller", "PD", "--robust", "paper"],
+            "no [study]",
+        ),
         (vec!["--controller", "PD", "--budget", "5"], "--budget"),
     ] {
         let mut a = vec!["tune", sp, "--out", o, "--holdout", "0"];

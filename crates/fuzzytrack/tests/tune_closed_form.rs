@@ -29,9 +29,15 @@ use fuzzytrack::tune::{Problem, PsoSettings, Statistic, Status};
 
 fn scenario(kp: f64, kd: f64) -> Scenario {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
+    // Tests run in parallel: write under a name of this thread and rename into place, so
+    // that no test reads the file half-written.
     let robot = dir.join("tune-unit-inertia.toml");
+    let tmp = dir.join(format!(
+        "tune-unit-inertia-{:?}.tmp",
+        std::thread::current().id()
+    ));
     std::fs::write(
-        &robot,
+        &tmp,
         r#"name = "unit-inertia"
 convention = "standard"
 gravity = [0.0, 0.0, 0.0]
@@ -43,6 +49,7 @@ inertia = { ixx = 1.0, iyy = 1.0, izz = 1.0, ixy = 0.0, ixz = 0.0, iyz = 0.0 }
 "#,
     )
     .unwrap();
+    std::fs::rename(&tmp, &robot).unwrap();
     let text = format!(
         r#"[scenario]
 name = "double-integrator"

@@ -155,9 +155,10 @@ pub struct ControllerResult {
 /// How a run ended.
 #[derive(Serialize)]
 pub struct OutcomeInfo {
-    /// `completed` or `diverged`.
+    /// `completed`, `diverged`, `tripped` (safety supervisor), `fault` (hardware) or
+    /// `stopped` (a signal).
     pub status: &'static str,
-    /// When it diverged [s].
+    /// When it ended early [s].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub time_s: Option<f64>,
     /// On which joint (1-based).
@@ -170,19 +171,11 @@ pub struct OutcomeInfo {
 
 impl OutcomeInfo {
     fn new(o: &Outcome) -> Self {
-        match o {
-            Outcome::Completed => Self {
-                status: "completed",
-                time_s: None,
-                joint: None,
-                cause: None,
-            },
-            Outcome::Diverged { time, joint, cause } => Self {
-                status: "diverged",
-                time_s: Some(*time),
-                joint: Some(joint + 1),
-                cause: Some(cause.to_string()),
-            },
+        Self {
+            status: o.status(),
+            time_s: o.time(),
+            joint: o.joint().map(|j| j + 1),
+            cause: o.cause(),
         }
     }
 }
@@ -327,11 +320,7 @@ pub fn results_csv(scenario: &Scenario, runs: &[RunResult]) -> String {
          command_peak_requested_{u},saturated_fraction,command_total_variation_{u}\n"
     );
     for r in runs {
-        let outcome = if r.outcome.is_completed() {
-            "completed"
-        } else {
-            "diverged"
-        };
+        let outcome = r.outcome.status();
         for (i, m) in r.metrics.iter().enumerate() {
             let e = &m.error;
             let c = &m.command;

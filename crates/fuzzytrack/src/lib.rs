@@ -9,16 +9,21 @@
 //! - [`control`]: the controllers (`trait Controller`): PD, the paper's fuzzy controller,
 //!   computed torque, sliding mode;
 //! - [`trajectory`]: reference trajectories;
-//! - [`sim`]: the sampled-data loop that ties them together and records every sample;
+//! - [`sim`]: the sampled-data loop that ties them together and records every sample: the
+//!   controller side ([`sim::ControlLoop`]) against a [`hardware::Hardware`];
+//! - [`hardware`]: the plant side: a hardware interface with a lifecycle, the digital twin;
+//! - [`safety`]: the safety supervisor (limits, sensor plausibility, watchdog);
 //! - [`metrics`]: the paper's performance measures and more;
 //! - [`study`] and [`tune`]: robustness studies and equal-budget gain tuning over scenarios.
 
 pub mod control;
 pub mod error;
+pub mod hardware;
 pub mod metrics;
 pub mod model;
 pub mod numeric;
 pub mod rig;
+pub mod safety;
 #[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sim;

@@ -18,6 +18,7 @@
 //! [initial]       q_deg, qd_deg_s
 //! [metrics]       window_start, window_end, settling_fraction, settling_floor_deg
 //! [[controller]]  kind = "pd" | "flc" | "ctc" | "smc", gains, name
+//! [safety]        optional: the safety supervisor's limits (see [`safety`])
 //! ```
 //!
 //! Loading checks, in order: TOML syntax (with line and column), non-finite numbers (`nan`,
@@ -27,6 +28,7 @@
 
 mod build;
 mod merge;
+pub mod safety;
 pub mod schema;
 
 pub use build::{ControllerSpec, NamedController};
@@ -38,6 +40,7 @@ use crate::error::ParamError;
 use crate::metrics::MetricsConfig;
 use crate::model::{Dynamics, Robot};
 use crate::rig::RigParams;
+use crate::safety::SafetyConfig;
 use crate::sim::{InitialState, SimConfig, Simulation};
 use crate::trajectory::Trajectory;
 
@@ -138,6 +141,8 @@ pub struct Scenario {
     pub study: Option<toml::Table>,
     /// The raw `[tune]` table, if the file has one (see `fuzzytrack::tune`).
     pub tune: Option<toml::Table>,
+    /// The safety supervisor's limits (`[safety]`; nothing checked when absent).
+    pub safety: SafetyConfig,
 }
 
 impl Scenario {
@@ -224,6 +229,7 @@ impl Scenario {
         let initial = build::initial(&file.initial, dof).map_err(invalid)?;
         let metrics = build::metrics(&file.metrics).map_err(invalid)?;
         let controllers = build::controllers(&file.controller, &robot, base).map_err(invalid)?;
+        let safety = safety::build(file.safety.as_ref(), dof).map_err(invalid)?;
         // Everything together, as the simulation will see it. Checked on a run of one period:
         // the checks do not depend on the length, and the log of a long run is not allocated
         // just to validate it (a caller estimates its memory first, `sim::Log::bytes_for`).
@@ -237,6 +243,7 @@ impl Scenario {
                 ..sim.clone()
             },
         )
+        .and_then(|s| s.with_safety(safety.clone()))
         .map_err(invalid)?;
         Ok(Self {
             name: file.scenario.name,
@@ -252,6 +259,7 @@ impl Scenario {
             controllers,
             study: file.study,
             tune: file.tune,
+            safety,
         })
     }
 
@@ -265,6 +273,7 @@ impl Scenario {
             self.initial.clone(),
             self.sim.clone(),
         )
+        .and_then(|s| s.with_safety(self.safety.clone()))
         .expect("validated when the scenario was loaded")
     }
 

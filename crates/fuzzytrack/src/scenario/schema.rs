@@ -107,6 +107,9 @@ pub struct ScenarioFile {
     /// Gain-tuning settings (read by `fuzzytrack::tune`; a plain run ignores it).
     #[serde(default)]
     pub tune: Option<toml::Table>,
+    /// The safety supervisor's limits (see `scenario::safety`); absent: nothing checked.
+    #[serde(default)]
+    pub safety: Option<super::safety::SafetySection>,
 }
 
 /// `[scenario]`

@@ -237,3 +237,26 @@ impl Log {
         }
     }
 }
+
+impl super::LogSink for Log {
+    /// Clears the log for a run (see [`Log::reset`]).
+    fn begin(&mut self, dof: usize, internal_names: &'static [&'static str]) {
+        debug_assert_eq!(
+            dof, self.dof,
+            "a log records the joint count it was made for"
+        );
+        self.reset(internal_names);
+    }
+
+    /// Appends the row; a full log records nothing more.
+    #[inline]
+    fn record(&mut self, row: &super::Row<'_>) {
+        if !self.begin_row(row.t) {
+            return;
+        }
+        for ch in Channel::ALL {
+            self.set_all(ch, row.channel(ch));
+        }
+        self.set_internals(row.internals());
+    }
+}

@@ -13,8 +13,9 @@
 //! ```
 //!
 //! One row per trial and controller: `trial, controller, <one column per parameter: the value
-//! drawn (the factor for scale, the offset for add; empty when nominal)>, outcome,
-//! diverged_at_s, cause, failed, <per joint j: rms_rad_j, max_abs_rad_j, iae_rad_s_j,
+//! drawn (the factor for scale, the offset for add; empty when nominal)>, outcome (completed,
+//! diverged, tripped: see `sim::Outcome`), diverged_at_s (the time of any early end),
+//! cause, failed, <per joint j: rms_rad_j, max_abs_rad_j, iae_rad_s_j,
 //! ise_rad2_s_j, itae_rad_s2_j, settling_time_s_j, measured_rms_rad_j, measured_max_abs_rad_j,
 //! command_rms_j, command_peak_j, saturated_fraction_j, command_total_variation_j>`. Numbers
 //! are written in the shortest form that reads back to the same `f64` (`{:e}`), empty for
@@ -125,9 +126,15 @@ pub fn rows(study: &Study, result: &TrialResult) -> String {
         }
         match run.outcome {
             Outcome::Completed => s.push_str(",completed,,"),
-            Outcome::Diverged { time, joint, cause } => {
-                let cause = format!("joint {}: {cause}", joint + 1).replace([',', '"', '\n'], ";");
-                let _ = write!(s, ",diverged,{},{cause}", num(time));
+            ended => {
+                let cause = ended.cause().unwrap_or_default();
+                let cause = match ended.joint() {
+                    Some(joint) => format!("joint {}: {cause}", joint + 1),
+                    None => cause,
+                }
+                .replace([',', '"', '\n'], ";");
+                let time = ended.time().unwrap_or(f64::NAN);
+                let _ = write!(s, ",{},{},{cause}", ended.status(), num(time));
             }
         }
         s.push_str(if study.failed(run) { ",1" } else { ",0" });

@@ -1,0 +1,262 @@
+//! The plant side of the control loop: a hardware interface with a lifecycle, and its
+//! implementations.
+//!
+//! The split is ros2_control's (`read()` the hardware, `update()` the controller, `write()`
+//! the hardware) with its lifecycle around it:
+//!
+//! ```text
+//! configure   open the device, bind the socket, allocate; may fail with a message
+//! activate    start from the initial state (the twin), wait for the plant (UDP), arm the DAQ
+//! read        the sample of period k: measured q and estimated qd, and whatever the hardware
+//!             knows of the true state and of what it applied over period k-1
+//! write       the command of period k, held by the hardware over [t_k, t_(k+1))
+//! deactivate  leave the plant at the safe command and stop; infallible (best effort)
+//! ```
+//!
+//! An error from `read` or `write` ends the run: the control loop deactivates the hardware
+//! with the safe command and latches the error as the run's outcome, keeping the log so far.
+//! `read`, `write` and `last_applied` do not allocate.
+//!
+//! Implementations:
+//!
+//! - [`twin::Twin`]: the digital twin (plant, rig hardware, sensors), stepped one control
+//!   period per `write`. It is what `fuzzytrack compare`, `run` and `sweep` run.
+
+pub mod twin;
+
+pub use twin::Twin;
+
+use crate::sim::DivergenceCause;
+
+/// What the hardware reports at one sampling instant. The control loop owns one, allocated
+/// once; [`Hardware::read`] overwrites it. Every vector has one entry per joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Period index of the sample on the plant's clock: the sample was taken at `t_k = k T`.
+    pub k: u64,
+    /// Measured position, as the sensor chain reports it [rad].
+    pub q_meas: Vec<f64>,
+    /// Estimated velocity [rad/s].
+    pub qd_est: Vec<f64>,
+    /// True position [rad] where the hardware knows it (a simulated plant); otherwise the
+    /// measured position (see [`Hardware::has_truth`]).
+    pub q: Vec<f64>,
+    /// True velocity [rad/s] where the hardware knows it; otherwise the estimated velocity.
+    pub qd: Vec<f64>,
+    /// What the hardware applied over the previous period `[t_(k-1), t_k)`.
+    pub applied: Applied,
+}
+
+impl Sample {
+    /// A sample for `dof` joints, every value 0 and `applied` unknown.
+    #[must_use]
+    pub fn new(dof: usize) -> Self {
+        Self {
+            k: 0,
+            q_meas: vec![0.0; dof],
+            qd_est: vec![0.0; dof],
+            q: vec![0.0; dof],
+            qd: vec![0.0; dof],
+            applied: Applied::new(dof),
+        }
+    }
+
+    /// Number of joints.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.q_meas.len()
+    }
+}
+
+/// What the hardware did with one period's command, in the order of the signal chain. A value
+/// the hardware cannot know (no current sensor, say) is NaN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Applied {
+    /// DAC output held over the period (after any computation delay, clipping and
+    /// quantisation) [drive unit: V or N m].
+    pub dac: Vec<f64>,
+    /// Drive output over the period: motor terminal voltage [V] or joint torque [N m].
+    pub drive: Vec<f64>,
+    /// Motor current at the start of the period [A]; 0 for a torque drive.
+    pub current: Vec<f64>,
+}
+
+impl Applied {
+    /// Every value unknown (NaN), for `dof` joints.
+    #[must_use]
+    pub fn new(dof: usize) -> Self {
+        Self {
+            dac: vec![f64::NAN; dof],
+            drive: vec![f64::NAN; dof],
+            current: vec![f64::NAN; dof],
+        }
+    }
+
+    /// Marks every value unknown.
+    pub fn clear(&mut self) {
+        self.dac.fill(f64::NAN);
+        self.drive.fill(f64::NAN);
+        self.current.fill(f64::NAN);
+    }
+
+    /// Copies `other` into `self` (same joint count). Does not allocate.
+    pub fn copy_from(&mut self, other: &Self) {
+        self.dac.copy_from_slice(&other.dac);
+        self.drive.copy_from_slice(&other.drive);
+        self.current.copy_from_slice(&other.current);
+    }
+}
+
+/// Whether [`Hardware::read`] brought a new sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reading {
+    /// A new sample; the loop computes and writes a command for it.
+    Fresh,
+    /// Nothing new arrived this period (a lost packet, say); the sample is unchanged and the
+    /// loop writes nothing. The safety supervisor's watchdog counts these.
+    Stale,
+}
+
+/// When the hardware tells what it applied for a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Report {
+    /// Now: [`Hardware::write`] filled its `applied` argument.
+    Now,
+    /// Later: with the next sample ([`Sample::applied`]), or from [`Hardware::last_applied`]
+    /// at the end of the run (a plant across a network).
+    Later,
+}
+
+/// A fault of the hardware during a run. Small and `Copy`, so that it can be latched in an
+/// [`Outcome`](crate::sim::Outcome) without allocating.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Fault {
+    /// Nothing answered when the run started.
+    NoPlant {
+        /// How long the hardware waited [ms].
+        waited_ms: u32,
+    },
+    /// No sample arrived for this many periods in a row.
+    LinkLost {
+        /// Periods without a sample.
+        periods: u32,
+    },
+    /// The plant reported a fault (its status bits).
+    Plant {
+        /// The plant's fault bits (see `docs/protocol.md`).
+        bits: u32,
+    },
+    /// An I/O operation on the device or socket failed.
+    Io {
+        /// The kind of error.
+        kind: std::io::ErrorKind,
+    },
+    /// The device driver returned an error code.
+    Device {
+        /// The driver's error number.
+        code: i32,
+    },
+}
+
+impl std::fmt::Display for Fault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::NoPlant { waited_ms } => {
+                write!(f, "no plant answered within {waited_ms} ms")
+            }
+            Self::LinkLost { periods } => {
+                write!(f, "link lost: no sample for {periods} periods")
+            }
+            Self::Plant { bits } => write!(f, "the plant reported a fault (bits {bits:#010x})"),
+            Self::Io { kind } => write!(f, "I/O error: {kind}"),
+            Self::Device { code } => write!(f, "device error {code}"),
+        }
+    }
+}
+
+/// Why a hardware operation failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum HardwareError {
+    /// The simulated plant diverged numerically (the digital twin only).
+    #[error("diverged at t = {time:.4} s on joint {}: {cause}", joint + 1)]
+    Diverged {
+        /// Simulated time at which the trouble was found [s].
+        time: f64,
+        /// Joint (0-based).
+        joint: usize,
+        /// What happened.
+        cause: DivergenceCause,
+    },
+    /// A fault during the run.
+    #[error("{0}")]
+    Fault(Fault),
+    /// The hardware could not be configured or activated (before the run; never from `read`
+    /// or `write`).
+    #[error("{0}")]
+    Setup(String),
+}
+
+impl From<Fault> for HardwareError {
+    fn from(f: Fault) -> Self {
+        Self::Fault(f)
+    }
+}
+
+/// A plant the control loop can run against: the digital twin, a rig served over UDP, a DAQ
+/// card. See the module doc for the lifecycle.
+pub trait Hardware {
+    /// What it is, for messages (`twin`, `udp://127.0.0.1:7000`, ...).
+    fn name(&self) -> &str;
+
+    /// Number of joints.
+    fn dof(&self) -> usize;
+
+    /// Whether [`Sample::q`] and [`Sample::qd`] are the true state (a simulated plant) rather
+    /// than copies of the measurement.
+    fn has_truth(&self) -> bool {
+        false
+    }
+
+    /// Opens and allocates what the hardware needs. Called once, before the first
+    /// [`Hardware::activate`].
+    ///
+    /// # Errors
+    /// [`HardwareError::Setup`] with a message naming the device and the problem.
+    fn configure(&mut self) -> Result<(), HardwareError> {
+        Ok(())
+    }
+
+    /// Starts a run: from the initial state, at period 0.
+    ///
+    /// # Errors
+    /// A [`HardwareError`]; the run does not start.
+    fn activate(&mut self) -> Result<(), HardwareError>;
+
+    /// Reads the sample of the current period into `sample`. Does not allocate.
+    ///
+    /// # Errors
+    /// A [`HardwareError`] that ends the run.
+    fn read(&mut self, sample: &mut Sample) -> Result<Reading, HardwareError>;
+
+    /// Writes the command of the period just read (one value per joint, in the drive's
+    /// units); the hardware holds it until the next write. Fills `applied` with what it
+    /// applied when it knows at once ([`Report::Now`]). Does not allocate.
+    ///
+    /// # Errors
+    /// A [`HardwareError`] that ends the run; `applied` then holds what was applied as far as
+    /// the hardware got (NaN where it cannot tell).
+    fn write(&mut self, command: &[f64], applied: &mut Applied) -> Result<Report, HardwareError>;
+
+    /// What the hardware applied over the period of the last write, where it can tell without
+    /// another read (NaN otherwise). Called once at the end of a run whose last write reported
+    /// [`Report::Later`], for the last row of the log. Does not allocate.
+    fn last_applied(&mut self, applied: &mut Applied) {
+        applied.clear();
+    }
+
+    /// Leaves the plant at `safe` (one value per joint) and stops. Best effort: it cannot
+    /// fail, and it is called however the run ended.
+    fn deactivate(&mut self, safe: &[f64]);
+}

@@ -1,0 +1,299 @@
+//! The digital twin as hardware: the true robot and the rig's hardware, stepped one control
+//! period per [`Hardware::write`].
+//!
+//! ```text
+//! read (period k):  q_meas,k = ADC(pot(q(t_k)))        qd_est,k = differentiator(q_meas)
+//!                   (one standard-normal draw per noisy joint, ChaCha8 from the seed)
+//! write (period k): applied = u_k, or u_(k-1) with a one-sample computation delay (u_(-1) = 0)
+//!                   v = drive(DAC(applied)) held on [t_k, t_(k+1))       (zero-order hold)
+//!                   i_k = motor current at t_k under v
+//!                   integrate x over [t_k, t_(k+1)) in `substeps` fixed steps
+//!                   a non-finite state or a runaway ends the run (HardwareError::Diverged)
+//! ```
+//!
+//! [`Twin::new`] validates the rig, the initial state and the settings against the robot and
+//! allocates every buffer; nothing after allocates.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+use super::{Applied, Hardware, HardwareError, Reading, Report, Sample};
+use crate::error::{ParamError, check};
+use crate::model::Dynamics;
+use crate::rig::{ActuatorParams, DifferentiatorState, RigParams};
+use crate::sim::{DivergenceCause, InitialState, IntegratorWorkspace, Plant, PlantData, SimConfig};
+
+/// The digital twin of the robot on its rig.
+#[derive(Debug, Clone)]
+pub struct Twin<D: Dynamics> {
+    plant: Plant<D>,
+    initial: InitialState,
+    config: SimConfig,
+    data: PlantData<D>,
+    integrator: IntegratorWorkspace,
+    rng: ChaCha8Rng,
+    /// Period index of the current state.
+    k: u64,
+    x: Vec<f64>,
+    pending: Vec<f64>,
+    /// Drive outputs held over the current period.
+    drive: Vec<f64>,
+    differentiators: Vec<DifferentiatorState>,
+}
+
+impl<D: Dynamics> Twin<D> {
+    /// Validates the rig, the initial state and the settings against the robot, and allocates
+    /// every buffer.
+    ///
+    /// # Errors
+    /// A [`ParamError`] whose key names the part: `rig.joint[i]...`, `initial.q`,
+    /// `sim.substeps`, ...
+    pub fn new(
+        robot: D,
+        rig: RigParams,
+        initial: InitialState,
+        config: SimConfig,
+    ) -> Result<Self, ParamError> {
+        config.validate().map_err(|e| e.within("sim"))?;
+        rig.validate(config.period).map_err(|e| e.within("rig"))?;
+        let n = robot.dof();
+        check::len("initial.q", initial.q.len(), n)?;
+        check::len("initial.qd", initial.qd.len(), n)?;
+        check::all_finite("initial.q", &initial.q)?;
+        check::all_finite("initial.qd", &initial.qd)?;
+        let plant = Plant::new(robot, rig)?;
+        check_stiffness(&plant, &config, &initial.q)?;
+        let len = plant.layout().len;
+        Ok(Self {
+            data: plant.make_data(),
+            integrator: IntegratorWorkspace::new(len),
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            k: 0,
+            x: vec![0.0; len],
+            pending: vec![0.0; n],
+            drive: vec![0.0; n],
+            differentiators: vec![DifferentiatorState::default(); n],
+            plant,
+            initial,
+            config,
+        })
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &Plant<D> {
+        &self.plant
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &SimConfig {
+        &self.config
+    }
+
+    /// The initial state.
+    pub fn initial(&self) -> &InitialState {
+        &self.initial
+    }
+
+    /// The plant state now (layout: [`Plant::layout`]).
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// Divergence check of the state at time `t`.
+    fn check(&self, t: f64) -> Result<(), HardwareError> {
+        let n = self.plant.dof();
+        let cfg = &self.config;
+        if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
+            return Err(HardwareError::Diverged {
+                time: t,
+                joint: i % n,
+                cause: DivergenceCause::NonFiniteState,
+            });
+        }
+        for i in 0..n {
+            let (q, qd) = (self.x[i], self.x[n + i]);
+            if q.abs() > cfg.runaway_position {
+                return Err(HardwareError::Diverged {
+                    time: t,
+                    joint: i,
+                    cause: DivergenceCause::PositionRunaway {
+                        q,
+                        limit: cfg.runaway_position,
+                    },
+                });
+            }
+            if qd.abs() > cfg.runaway_velocity {
+                return Err(HardwareError::Diverged {
+                    time: t,
+                    joint: i,
+                    cause: DivergenceCause::VelocityRunaway {
+                        qd,
+                        limit: cfg.runaway_velocity,
+                    },
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<D: Dynamics> Hardware for Twin<D> {
+    fn name(&self) -> &str {
+        "twin"
+    }
+
+    fn dof(&self) -> usize {
+        self.plant.dof()
+    }
+
+    fn has_truth(&self) -> bool {
+        true
+    }
+
+    /// Back to the initial state at period 0; the noise generator restarts from the seed.
+    fn activate(&mut self) -> Result<(), HardwareError> {
+        self.rng = ChaCha8Rng::seed_from_u64(self.config.seed);
+        self.plant
+            .initial_state(&self.initial.q, &self.initial.qd, &mut self.x);
+        self.pending.fill(0.0);
+        self.drive.fill(0.0);
+        for d in &mut self.differentiators {
+            d.reset();
+        }
+        self.k = 0;
+        Ok(())
+    }
+
+    fn read(&mut self, sample: &mut Sample) -> Result<Reading, HardwareError> {
+        let n = self.plant.dof();
+        let dt = self.config.period;
+        for i in 0..n {
+            let joint = self.plant.joint(i);
+            let noise = if joint.is_noisy() {
+                StandardNormal.sample(&mut self.rng)
+            } else {
+                0.0
+            };
+            sample.q_meas[i] = joint.measure(self.x[i], noise);
+            sample.qd_est[i] = self.differentiators[i].update(
+                &joint.velocity,
+                sample.q_meas[i],
+                self.x[n + i],
+                dt,
+            );
+        }
+        sample.k = self.k;
+        sample.q.copy_from_slice(&self.x[..n]);
+        sample.qd.copy_from_slice(&self.x[n..2 * n]);
+        Ok(Reading::Fresh)
+    }
+
+    #[allow(clippy::needless_range_loop)] // several per-joint arrays at once
+    fn write(&mut self, command: &[f64], applied: &mut Applied) -> Result<Report, HardwareError> {
+        let n = self.plant.dof();
+        let cfg = &self.config;
+        let dt = cfg.period;
+        let t = self.k as f64 * dt;
+        for i in 0..n {
+            let u = if cfg.computation_delay {
+                std::mem::replace(&mut self.pending[i], command[i])
+            } else {
+                command[i]
+            };
+            let joint = self.plant.joint(i);
+            let dac = joint.dac.output(u);
+            let drive = match &joint.actuator {
+                ActuatorParams::DcMotor { drive, .. } => drive.output(dac),
+                ActuatorParams::Torque(drive) => drive.output(dac),
+            };
+            applied.dac[i] = dac;
+            applied.drive[i] = drive;
+            applied.current[i] = self.plant.current(i, &self.x, drive);
+        }
+        self.drive.copy_from_slice(&applied.drive);
+        self.k += 1;
+        let h = dt / cfg.substeps as f64;
+        let (plant, data, drive) = (&self.plant, &mut self.data, &self.drive);
+        for _ in 0..cfg.substeps {
+            let step = self
+                .integrator
+                .step(cfg.integrator, h, &mut self.x, &mut |x, dx| {
+                    plant.derivative(data, drive, x, dx)
+                });
+            if step.is_err() {
+                return Err(HardwareError::Diverged {
+                    time: t + dt,
+                    joint: 0,
+                    cause: DivergenceCause::SingularMassMatrix,
+                });
+            }
+        }
+        self.check(t + dt).map(|()| Report::Now)
+    }
+
+    /// A simulated plant needs nothing to be left safe.
+    fn deactivate(&mut self, _safe: &[f64]) {}
+}
+
+/// Rejects settings whose integration step cannot resolve the rig's fastest dynamics: the
+/// electrical time constant `L/R` of a motor and the contact frequency of a backlash spring.
+/// RK4 is stable for `|lambda h| < 2.78` on the negative real axis; we ask for `|lambda h| <= 1`
+/// so that the result is also accurate.
+///
+/// The backlash spring of stiffness `k` joins the rotor (`J_r = N² J_m`) and the link (the
+/// joint's diagonal of the mass matrix at the initial position, `M_ii`); in contact the two
+/// bodies oscillate at `sqrt(k / mu)` with the reduced inertia `mu = J_r M_ii / (J_r + M_ii)`,
+/// set by the lighter body.
+fn check_stiffness<D: Dynamics>(
+    plant: &Plant<D>,
+    config: &SimConfig,
+    q0: &[f64],
+) -> Result<(), ParamError> {
+    let h = config.period / config.substeps as f64;
+    let n = plant.dof();
+    let mut mass = nalgebra::DMatrix::zeros(n, n);
+    let mut data = plant.robot().make_data();
+    plant.robot().mass_matrix(&mut data, q0, &mut mass);
+    for i in 0..n {
+        if let ActuatorParams::DcMotor { motor, gear, .. } = &plant.joint(i).actuator {
+            if motor.inductance > 0.0 {
+                let tau = motor.electrical_time_constant();
+                if h > tau {
+                    let need = (config.period / tau).ceil();
+                    return Err(ParamError::new(
+                        format!("rig.joint[{i}].motor.inductance"),
+                        motor.inductance,
+                        format!(
+                            "the electrical time constant L/R = {tau:.3e} s is shorter than the \
+                             integration step {h:.3e} s; set sim.substeps to at least {need} or \
+                             set the inductance to 0 (quasi-static current)"
+                        ),
+                    ));
+                }
+            }
+            if gear.backlash > 0.0 {
+                let rotor = gear.reflected_inertia(motor.rotor_inertia);
+                let link = mass[(i, i)];
+                let mu = if rotor > 0.0 {
+                    rotor * link / (rotor + link)
+                } else {
+                    link
+                };
+                let omega = (gear.stiffness / mu).sqrt();
+                if omega * h > 1.0 {
+                    let need = (omega * config.period).ceil();
+                    return Err(ParamError::new(
+                        format!("rig.joint[{i}].gear.stiffness"),
+                        gear.stiffness,
+                        format!(
+                            "the backlash contact frequency {omega:.1} rad/s is too fast for the \
+                             integration step {h:.3e} s; set sim.substeps to at least {need}"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}

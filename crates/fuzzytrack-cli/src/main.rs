@@ -5,6 +5,7 @@
 
 mod budget;
 mod commands;
+mod float_text;
 mod output;
 mod plot;
 mod plot_fis;

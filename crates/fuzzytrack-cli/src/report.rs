@@ -11,6 +11,8 @@ use fuzzytrack::scenario::{NamedController, Scenario};
 use fuzzytrack::sim::{Channel, Log, Outcome};
 use serde::Serialize;
 
+use crate::float_text;
+
 /// One controller's run.
 pub struct RunResult {
     /// Controller name.
@@ -301,7 +303,9 @@ pub fn results(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> Results 
 /// A number for CSV: shortest round-trip form, empty for "none".
 fn num(x: f64) -> String {
     if x.is_finite() {
-        format!("{x:e}")
+        let mut s = Vec::new();
+        float_text::push_exp(&mut s, x);
+        String::from_utf8(s).expect("ASCII")
     } else {
         String::new()
     }
@@ -386,15 +390,16 @@ pub fn write_timeseries_csv(
             (0..log.internal_names().len()).flat_map(|k| (0..n).map(move |i| log.internal(k, i))),
         )
         .collect();
-    let mut line = String::new();
-    for (row, t) in log.time().iter().enumerate() {
+    let mut line = Vec::new();
+    for (row, &t) in log.time().iter().enumerate() {
         line.clear();
-        let _ = write!(line, "{t}");
+        float_text::push_display(&mut line, t);
         for c in &columns {
-            let _ = write!(line, ",{}", c[row]);
+            line.push(b',');
+            float_text::push_display(&mut line, c[row]);
         }
-        line.push('\n');
-        w.write_all(line.as_bytes())?;
+        line.push(b'\n');
+        w.write_all(&line)?;
     }
     Ok(())
 }

@@ -104,18 +104,21 @@ pub fn write_outputs(
         report::results_csv(scenario, runs).as_bytes(),
     )?;
     out.write("scenario.toml", scenario.source.as_bytes())?;
-    for r in runs {
+    // Each run's time series and figure are independent of the others': write them on
+    // every core.
+    on_every_core(runs, |r| {
         out.write_with(&format!("timeseries-{}.csv", r.name), |w| {
             report::write_timeseries_csv(w, scenario, &r.log)
         })?;
-    }
-    if figures {
-        for r in runs {
+        if figures {
             out.write(
                 &format!("figures/tracking-{}.svg", r.name),
                 plot::tracking(r, &scenario.name)?.as_bytes(),
             )?;
         }
+        Ok(())
+    })?;
+    if figures {
         let all: Vec<&RunResult> = runs.iter().collect();
         if let Some(svg) = plot::internal_signal(
             &all,
@@ -155,4 +158,38 @@ pub fn write_outputs(
         }
     }
     Ok(())
+}
+
+/// Calls `f` on every item, on as many threads as the machine has cores, and returns the error
+/// of the first item (in order) that failed.
+fn on_every_core<T: Sync>(
+    items: &[T],
+    f: impl Fn(&T) -> anyhow::Result<()> + Sync,
+) -> anyhow::Result<()> {
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(items.len());
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut results: Vec<(usize, anyhow::Result<()>)> = std::thread::scope(|s| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                s.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(item) = items.get(i) else {
+                            return done;
+                        };
+                        done.push((i, f(item)));
+                    }
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| w.join().expect("an output thread panicked"))
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().try_for_each(|(_, r)| r)
 }

@@ -24,6 +24,10 @@
 //! next time fuzzytrack writes beside them, if they carry the marker, were written on this
 //! host and their process is gone; anything else is reported and left alone ([`stale`]).
 //!
+//! **Flushing.** Every file is flushed to disk before the rename, all at once: one `fsync`
+//! per file, issued from several threads so that the file system commits them together (one by
+//! one, the dozen files of a comparison took 150 ms of journal commits).
+//!
 //! Names derived from data (a scenario's `name`, a rule base's variable names, a study
 //! parameter) go through [`safe_name`]: one path component, never empty, hidden, `.` or `..`.
 
@@ -37,6 +41,7 @@ pub use name::safe_name;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use anyhow::{Context, Result, anyhow, bail};
 
@@ -50,6 +55,8 @@ pub struct OutputDir {
     tmp: PathBuf,
     force: bool,
     committed: bool,
+    /// Files written and not yet flushed to disk.
+    unsynced: Mutex<Vec<PathBuf>>,
 }
 
 fn bad(message: String) -> CliError {
@@ -127,6 +134,7 @@ impl OutputDir {
             tmp,
             force,
             committed: false,
+            unsynced: Mutex::new(Vec::new()),
         };
         out.write(WRITER, Writer::me().text().as_bytes())?;
         out.write(MARKER, marker::marker_text().as_bytes())?;
@@ -138,13 +146,13 @@ impl OutputDir {
         self.tmp.join(rel)
     }
 
-    /// Writes a file inside the folder.
+    /// Writes a file inside the folder (flushed to disk by [`OutputDir::commit`]).
     pub fn write(&self, rel: &str, bytes: &[u8]) -> Result<()> {
         self.write_with(rel, |w| w.write_all(bytes))
     }
 
     /// Writes a file inside the folder through a buffered writer, without holding the whole
-    /// file in memory.
+    /// file in memory (flushed to disk by [`OutputDir::commit`]).
     pub fn write_with(
         &self,
         rel: &str,
@@ -165,15 +173,34 @@ impl OutputDir {
         fill(&mut w)
             .and_then(|()| w.flush())
             .with_context(|| format!("cannot write {}", p.display()))?;
-        let file = w.into_inner().map_err(|e| anyhow!("{}", e.error()))?;
-        file.0
-            .sync_all()
-            .with_context(|| format!("cannot write {}", p.display()))
+        w.into_inner().map_err(|e| anyhow!("{}", e.error()))?;
+        self.unsynced.lock().expect("not poisoned").push(p);
+        Ok(())
     }
 
-    /// Moves the folder into place (replacing the old one when forced, if fuzzytrack wrote
-    /// it). Returns the destination as given.
+    /// Flushes every file written so far to disk, several at a time.
+    fn sync_all(&self) -> Result<()> {
+        let files = std::mem::take(&mut *self.unsynced.lock().expect("not poisoned"));
+        let sync = |p: &PathBuf| {
+            fs::File::open(p)
+                .and_then(|f| f.sync_all())
+                .with_context(|| format!("cannot write {}", p.display()))
+        };
+        std::thread::scope(|s| {
+            let threads: Vec<_> = files
+                .chunks(files.len().div_ceil(16).max(1))
+                .map(|chunk| s.spawn(move || chunk.iter().try_for_each(sync)))
+                .collect();
+            threads
+                .into_iter()
+                .try_for_each(|t| t.join().expect("an fsync thread panicked"))
+        })
+    }
+
+    /// Flushes the files to disk and moves the folder into place (replacing the old one when
+    /// forced, if fuzzytrack wrote it). Returns the destination as given.
     pub fn commit(mut self) -> Result<PathBuf> {
+        self.sync_all()?;
         let mut g = interrupt::guard().ok_or_else(|| anyhow!("interrupted"))?;
         fs::remove_file(self.tmp.join(WRITER)).ok();
         let shown = self.dest.display().to_string();

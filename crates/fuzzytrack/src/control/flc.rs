@@ -56,11 +56,8 @@ impl FlcGains {
 /// The closed-form FLC of eq. (25), with the actuator sign of the module doc.
 #[derive(Debug, Clone)]
 pub struct Flc {
-    a_u: Vec<f64>,
-    /// `2 a_ep`, precomputed.
-    two_a_ep: Vec<f64>,
-    /// `2 a_ev`, precomputed.
-    two_a_ev: Vec<f64>,
+    /// Per joint `[a_u, 2 a_ep, 2 a_ev]`, precomputed.
+    joints: Vec<[f64; 3]>,
     gains: FlcGains,
     lyapunov: Vec<f64>,
 }
@@ -84,9 +81,9 @@ impl Flc {
         check::all_non_negative("a_ep", &gains.a_ep)?;
         check::all_non_negative("a_ev", &gains.a_ev)?;
         Ok(Self {
-            a_u: gains.a_u.clone(),
-            two_a_ep: gains.a_ep.iter().map(|a| 2.0 * a).collect(),
-            two_a_ev: gains.a_ev.iter().map(|a| 2.0 * a).collect(),
+            joints: (0..n)
+                .map(|i| [gains.a_u[i], 2.0 * gains.a_ep[i], 2.0 * gains.a_ev[i]])
+                .collect(),
             gains,
             lyapunov: vec![0.0; n],
         })
@@ -102,8 +99,14 @@ impl Flc {
     #[inline]
     #[must_use]
     pub fn command(&self, joint: usize, e: f64, ed: f64) -> f64 {
-        self.a_u[joint] * (tanh(self.two_a_ep[joint] * e) + tanh(self.two_a_ev[joint] * ed))
+        law(&self.joints[joint], e, ed)
     }
+}
+
+/// Eq. (25) with the actuator sign for one joint's `[a_u, 2 a_ep, 2 a_ev]`.
+#[inline]
+fn law(&[a_u, two_a_ep, two_a_ev]: &[f64; 3], e: f64, ed: f64) -> f64 {
+    a_u * (tanh(two_a_ep * e) + tanh(two_a_ev * ed))
 }
 
 impl Controller for Flc {
@@ -112,7 +115,7 @@ impl Controller for Flc {
     }
 
     fn dof(&self) -> usize {
-        self.a_u.len()
+        self.joints.len()
     }
 
     fn reset(&mut self) {
@@ -120,10 +123,10 @@ impl Controller for Flc {
     }
 
     fn update(&mut self, input: &ControlInput<'_>, command: &mut [f64]) {
-        for (i, u) in command.iter_mut().enumerate() {
-            let (e, ed) = (input.e(i), input.ed(i));
-            *u = self.command(i, e, ed);
-            self.lyapunov[i] = 0.5 * (e * e + ed * ed);
+        let outputs = command.iter_mut().zip(&mut self.lyapunov);
+        for (((u, v), joint), (e, ed)) in outputs.zip(&self.joints).zip(input.errors()) {
+            *u = law(joint, e, ed);
+            *v = 0.5 * (e * e + ed * ed);
         }
     }
 

@@ -75,6 +75,15 @@ impl ControlInput<'_> {
     pub fn dof(&self) -> usize {
         self.q_ref.len()
     }
+
+    /// The errors `(e_i, ed_i)` of [`ControlInput::e`] and [`ControlInput::ed`] for every
+    /// joint in order, in one pass over the slices (no bounds check per joint).
+    #[inline]
+    pub fn errors(&self) -> impl ExactSizeIterator<Item = (f64, f64)> + '_ {
+        let e = self.q_ref.iter().zip(self.q_meas).map(|(r, m)| r - m);
+        let ed = self.qd_ref.iter().zip(self.qd_est).map(|(r, m)| r - m);
+        e.zip(ed)
+    }
 }
 
 /// A sampled-data tracking controller.

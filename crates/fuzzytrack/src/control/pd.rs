@@ -67,8 +67,9 @@ impl Controller for Pd {
     fn reset(&mut self) {}
 
     fn update(&mut self, input: &ControlInput<'_>, command: &mut [f64]) {
-        for (i, u) in command.iter_mut().enumerate() {
-            *u = self.gains.kp[i] * input.e(i) + self.gains.kd[i] * input.ed(i);
+        let gains = self.gains.kp.iter().zip(&self.gains.kd);
+        for ((u, (kp, kd)), (e, ed)) in command.iter_mut().zip(gains).zip(input.errors()) {
+            *u = kp * e + kd * ed;
         }
     }
 }

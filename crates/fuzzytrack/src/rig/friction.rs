@@ -111,7 +111,7 @@ impl FrictionParams {
                 if level == 0.0 {
                     0.0
                 } else {
-                    crate::numeric::tanh(v / self.zero_velocity)
+                    crate::numeric::tanh_libm(v / self.zero_velocity)
                 }
             }
             FrictionModel::StickSlip => {

@@ -38,7 +38,7 @@ pub fn exp(x: f64) -> f64 {
     const STEP_LO: f64 = 2.572_804_622_327_669e-14;
     /// `1.5 · 2^52`: adding it rounds to an integer, which then sits in the low mantissa bits.
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    if !(x.abs() < 708.0) {
+    if x.is_nan() || x.abs() >= 708.0 {
         return x.exp();
     }
     let kd = x * INV_STEP + ROUND;
@@ -87,7 +87,7 @@ const EXP2_J64: [f64; 64] = [
     1.3690024229745905,
     1.383909881963832,
     1.3989796725383112,
-    1.4142135623730951,
+    std::f64::consts::SQRT_2,
     1.42961333839197,
     1.4451808069770467,
     1.460917794180647,
@@ -168,7 +168,6 @@ mod tests {
             }
         }
         assert_eq!(EXP2_J64[0], 1.0);
-        assert_eq!(EXP2_J64[32], std::f64::consts::SQRT_2);
     }
 
     #[test]

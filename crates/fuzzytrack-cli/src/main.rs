@@ -146,6 +146,11 @@ enum ScenarioCommand {
         /// Scenario file or built-in name.
         scenario: String,
     },
+    /// Every key of a scenario file, with its type, unit and default.
+    Keys {
+        /// Only this section, e.g. sim, rig.all.motor, controller [default: every section].
+        section: Option<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -165,6 +170,9 @@ fn main() -> ExitCode {
         Command::Scenario(ScenarioCommand::List) => commands::scenario::list(),
         Command::Scenario(ScenarioCommand::Check { scenario }) => {
             commands::scenario::check(&scenario)
+        }
+        Command::Scenario(ScenarioCommand::Keys { section }) => {
+            commands::scenario::keys(section.as_deref())
         }
         Command::Fis(c) => commands::fis::run(c),
         Command::Robots => commands::robot::robots(),

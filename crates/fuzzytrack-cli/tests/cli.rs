@@ -255,7 +255,7 @@ fn every_class_of_bad_input_is_rejected_with_its_key() {
         (
             "unknown key",
             paper_with("bits = 16 ", "bitz = 16 "),
-            "rig.joint[0].dac",
+            "rig.all.dac.bitz",
         ),
         (
             "unknown key at the top",
@@ -295,12 +295,12 @@ fn every_class_of_bad_input_is_rejected_with_its_key() {
         (
             "out of range",
             paper_with("bits = 16 ", "bits = 40 "),
-            "rig.joint[0].dac.bits",
+            "rig.all.dac.bits",
         ),
         (
             "impossible limit",
             paper_with("limit = 10.0 ", "limit = -10.0 "),
-            "rig.joint[0].dac.limit",
+            "rig.all.dac.limit",
         ),
         (
             "wrong length",
@@ -315,7 +315,7 @@ fn every_class_of_bad_input_is_rejected_with_its_key() {
         (
             "unknown kind",
             paper_with("kind = \"h_bridge\"", "kind = \"pwm\""),
-            "rig.joint[0].drive",
+            "rig.all.drive.kind",
         ),
         (
             "bad estimate",
@@ -325,7 +325,7 @@ fn every_class_of_bad_input_is_rejected_with_its_key() {
         (
             "static below Coulomb",
             paper_with("static = 0.12 ", "static = 0.05 "),
-            "rig.joint[0].friction.static",
+            "rig.all.friction.static",
         ),
         (
             "window",
@@ -345,7 +345,7 @@ fn every_class_of_bad_input_is_rejected_with_its_key() {
         (
             "stiff inductance",
             paper_with("inductance = 0.0 ", "inductance = 1e-6 "),
-            "rig.joint[0].motor.inductance",
+            "rig.all.motor.inductance",
         ),
         (
             "malformed TOML",
@@ -353,6 +353,7 @@ fn every_class_of_bad_input_is_rejected_with_its_key() {
             "not valid TOML",
         ),
     ];
+    // Keys are named as written: `rig.all...`, not the merged `rig.joint[0]...`.
     for (what, text, key) in cases {
         let err = rejected(&text);
         assert!(

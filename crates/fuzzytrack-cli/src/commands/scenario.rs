@@ -1,4 +1,4 @@
-//! `fuzzytrack scenario show | list | check`.
+//! `fuzzytrack scenario show | list | check | keys`.
 
 use std::process::ExitCode;
 
@@ -49,5 +49,67 @@ pub fn check(arg: &str) -> Result<ExitCode, CliError> {
         names.join(", ")
     );
     term::print_stdout(&text).map_err(|e| CliError::Failed(e.into()))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints every key of a scenario file (or of one section), from the key table the files
+/// are checked against (`fuzzytrack::scenario::keys`).
+pub fn keys(section: Option<&str>) -> Result<ExitCode, CliError> {
+    use fuzzytrack::scenario::keys::{Key, SECTIONS};
+    let chosen: Vec<_> = SECTIONS
+        .iter()
+        .filter(|s| s.id != "root")
+        .filter(|s| section.is_none_or(|w| s.path == w || s.id == w))
+        .collect();
+    if chosen.is_empty() {
+        let known: Vec<&str> = SECTIONS
+            .iter()
+            .filter(|s| s.id != "root")
+            .map(|s| s.path)
+            .collect();
+        return Err(CliError::BadInput(anyhow!(
+            "no section {:?} (there are: {})",
+            section.unwrap_or(""),
+            known.join(", ")
+        )));
+    }
+    let line = |k: &Key| {
+        let unit = if k.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" [{}]", k.unit)
+        };
+        let default = k
+            .default
+            .map_or_else(|| "required".to_owned(), |d| format!("default: {d}"));
+        format!(
+            "  {:<22} {}{unit}; {default}\n  {:<22} {}\n",
+            k.name,
+            k.ty.describe(),
+            "",
+            k.doc
+        )
+    };
+    let mut s = String::new();
+    for sec in chosen {
+        s.push_str(&format!("[{}]  {}\n", sec.path, sec.doc));
+        for k in sec.keys {
+            s.push_str(&line(k));
+        }
+        if let Some((tag, kinds)) = sec.tag {
+            for (kind, keys) in kinds {
+                s.push_str(&format!("  {tag} = \"{kind}\"\n"));
+                for k in *keys {
+                    s.push_str(
+                        &line(k)
+                            .replace("\n  ", "\n      ")
+                            .replacen("  ", "      ", 1),
+                    );
+                }
+            }
+        }
+        s.push('\n');
+    }
+    term::print_stdout(&s).map_err(|e| CliError::Failed(e.into()))?;
     Ok(ExitCode::SUCCESS)
 }

@@ -187,24 +187,9 @@ pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamErro
             })
         }
     };
-    let f = &j.friction;
-    let friction = FrictionParams {
-        model: match f.model.as_str() {
-            "smooth" => FrictionModel::Smooth,
-            "stick_slip" => FrictionModel::StickSlip,
-            other => {
-                return Err(ParamError::new(
-                    "friction.model",
-                    format!("\"{other}\""),
-                    "must be \"smooth\" or \"stick_slip\"",
-                ));
-            }
-        },
-        viscous: f.viscous,
-        coulomb: f.coulomb,
-        stiction: f.stiction,
-        stribeck_velocity: f.stribeck_velocity,
-        zero_velocity: f.zero_velocity,
+    let friction = match &j.friction {
+        None => FrictionParams::NONE,
+        Some(f) => friction(f)?,
     };
     let sensor = match &j.sensor {
         SensorSection::Potentiometer {
@@ -253,14 +238,53 @@ pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamErro
     })
 }
 
-pub(super) fn rig(r: &RigSection) -> Result<RigParams, ParamError> {
-    let joints = r
-        .joint
-        .iter()
-        .enumerate()
-        .map(|(i, j)| joint_rig(j).map_err(|e| e.within(&format!("rig.joint[{i}]"))))
-        .collect::<Result<_, _>>()?;
-    Ok(RigParams { joints })
+fn friction(f: &FrictionSection) -> Result<FrictionParams, ParamError> {
+    Ok(FrictionParams {
+        model: match f.model.as_str() {
+            "smooth" => FrictionModel::Smooth,
+            "stick_slip" => FrictionModel::StickSlip,
+            other => {
+                return Err(ParamError::new(
+                    "friction.model",
+                    format!("\"{other}\""),
+                    "must be \"smooth\" or \"stick_slip\"",
+                ));
+            }
+        },
+        viscous: f.viscous,
+        coulomb: f.coulomb,
+        stiction: f.stiction,
+        stribeck_velocity: f.stribeck_velocity,
+        zero_velocity: f.zero_velocity,
+    })
+}
+
+/// Every joint's hardware, or every joint's first error.
+pub(super) fn rig(r: &RigSection) -> Result<RigParams, Vec<ParamError>> {
+    let (joints, errors) = split(
+        r.joint
+            .iter()
+            .enumerate()
+            .map(|(i, j)| joint_rig(j).map_err(|e| e.within(&format!("rig.joint[{i}]")))),
+    );
+    if errors.is_empty() {
+        Ok(RigParams { joints })
+    } else {
+        Err(errors)
+    }
+}
+
+/// The values and the errors of `results`.
+fn split<T>(results: impl Iterator<Item = Result<T, ParamError>>) -> (Vec<T>, Vec<ParamError>) {
+    let mut ok = Vec::new();
+    let mut errors = Vec::new();
+    for r in results {
+        match r {
+            Ok(v) => ok.push(v),
+            Err(e) => errors.push(e),
+        }
+    }
+    (ok, errors)
 }
 
 fn joint_trajectory(t: &JointTrajectorySection) -> Result<JointTrajectory, ParamError> {
@@ -386,14 +410,16 @@ fn rename_deg(e: ParamError) -> ParamError {
     }
 }
 
-pub(super) fn trajectory(t: &TrajectorySection) -> Result<Trajectory, ParamError> {
-    let joints = t
-        .joint
-        .iter()
-        .enumerate()
-        .map(|(i, j)| joint_trajectory(j).map_err(|e| e.within(&format!("trajectory.joint[{i}]"))))
-        .collect::<Result<_, _>>()?;
-    Trajectory::new(joints)
+/// Every joint's reference, or every joint's first error.
+pub(super) fn trajectory(t: &TrajectorySection) -> Result<Trajectory, Vec<ParamError>> {
+    let (joints, errors) = split(t.joint.iter().enumerate().map(|(i, j)| {
+        joint_trajectory(j).map_err(|e| e.within(&format!("trajectory.joint[{i}]")))
+    }));
+    if errors.is_empty() {
+        Trajectory::new(joints).map_err(|e| vec![e])
+    } else {
+        Err(errors)
+    }
 }
 
 /// Expands a per-joint value to `n` values.
@@ -580,24 +606,26 @@ fn model_source(
     Ok(model)
 }
 
+/// Every controller, or every controller's first error.
 pub(super) fn controllers(
     cs: &[ControllerSection],
     truth: &Robot,
     base: Option<&Path>,
-) -> Result<Vec<NamedController>, ParamError> {
+) -> Result<Vec<NamedController>, Vec<ParamError>> {
     if cs.is_empty() {
-        return Err(ParamError::new(
+        return Err(vec![ParamError::new(
             "controller",
             "none",
             "a scenario needs at least one [[controller]]",
-        ));
+        )]);
     }
+    let mut errors = Vec::new();
     let n = truth.dof();
     let mut out: Vec<NamedController> = Vec::with_capacity(cs.len());
     for (idx, c) in cs.iter().enumerate() {
         let at = format!("controller[{idx}]");
         let pj = |key: &str, v: &PerJoint| per_joint(key, v, n);
-        let (name, spec) = (|| -> Result<(String, ControllerSpec), ParamError> {
+        let built = (|| -> Result<(String, ControllerSpec), ParamError> {
             Ok(match c {
                 ControllerSection::Pd { name, kp, kd } => (
                     name.clone().unwrap_or_else(|| "PD".into()),
@@ -714,14 +742,26 @@ pub(super) fn controllers(
                                     "estimate = \"constant\" uses m_hat and h_hat, not a model",
                                 ));
                             }
-                            if m.len() != n || m.iter().any(|r| r.len() != n) {
-                                return Err(ParamError::new(
-                                    "m_hat",
-                                    format!("{} rows", m.len()),
-                                    format!("must be a {n} x {n} matrix (a list of {n} rows)"),
-                                ));
-                            }
-                            let mass = DMatrix::from_fn(n, n, |i, j| m[i][j]);
+                            let mass = match m {
+                                MatrixValue::Scalar(x) => DMatrix::from_diagonal_element(n, n, *x),
+                                MatrixValue::Diagonal(d) => {
+                                    check::len("m_hat", d.len(), n)?;
+                                    DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(d))
+                                }
+                                MatrixValue::Rows(m) => {
+                                    if m.len() != n || m.iter().any(|r| r.len() != n) {
+                                        return Err(ParamError::new(
+                                            "m_hat",
+                                            format!("{} rows", m.len()),
+                                            format!(
+                                                "must be a {n} x {n} matrix (a list of {n} rows), \
+                                                 its diagonal, or a number"
+                                            ),
+                                        ));
+                                    }
+                                    DMatrix::from_fn(n, n, |i, j| m[i][j])
+                                }
+                            };
                             (
                                 name,
                                 ControllerSpec::SmcConstant(gains, mass, pj("h_hat", h)?),
@@ -760,21 +800,37 @@ pub(super) fn controllers(
                     }
                 }
             })
-        })()
-        .map_err(|e| e.within(&at))?;
-        check_name(&name).map_err(|e| e.within(&at))?;
+        })();
+        let (name, spec) = match built {
+            Ok(x) => x,
+            Err(e) => {
+                errors.push(e.within(&at));
+                continue;
+            }
+        };
+        if let Err(e) = check_name(&name) {
+            errors.push(e.within(&at));
+            continue;
+        }
         if out.iter().any(|o| o.name.eq_ignore_ascii_case(&name)) {
-            return Err(ParamError::new(
+            errors.push(ParamError::new(
                 format!("{at}.name"),
                 &name,
                 "two controllers have this name; give each a distinct `name`",
             ));
+            continue;
         }
         let named = NamedController { name, spec };
-        named.build().map_err(|e| e.within(&at))?;
-        out.push(named);
+        match named.build() {
+            Ok(_) => out.push(named),
+            Err(e) => errors.push(e.within(&at)),
+        }
     }
-    Ok(out)
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
 }
 
 /// A rule base from `builtin:NAME` or a file relative to `base`.

@@ -13,30 +13,32 @@ pub struct Problem {
     pub message: String,
 }
 
-/// Finds the first NaN or infinite number in `table`, depth first in document order.
-pub fn find_non_finite(table: &Table, prefix: &str) -> Option<Problem> {
-    for (k, v) in table {
-        let path = join(prefix, k);
-        if let Some(p) = non_finite_value(v, &path) {
-            return Some(p);
+/// Every NaN or infinite number in `table`, in document order.
+pub fn all_non_finite(table: &Table, prefix: &str) -> Vec<Problem> {
+    let mut out = Vec::new();
+    fn walk(v: &Value, path: &str, out: &mut Vec<Problem>) {
+        match v {
+            Value::Float(f) if !f.is_finite() => out.push(Problem {
+                key: path.to_owned(),
+                message: format!("{f} is not a finite number"),
+            }),
+            Value::Table(t) => {
+                for (k, v) in t {
+                    walk(v, &join(path, k), out);
+                }
+            }
+            Value::Array(a) => {
+                for (i, x) in a.iter().enumerate() {
+                    walk(x, &format!("{path}[{i}]"), out);
+                }
+            }
+            _ => {}
         }
     }
-    None
-}
-
-fn non_finite_value(v: &Value, path: &str) -> Option<Problem> {
-    match v {
-        Value::Float(f) if !f.is_finite() => Some(Problem {
-            key: path.to_owned(),
-            message: format!("{f} is not a finite number"),
-        }),
-        Value::Table(t) => find_non_finite(t, path),
-        Value::Array(a) => a
-            .iter()
-            .enumerate()
-            .find_map(|(i, x)| non_finite_value(x, &format!("{path}[{i}]"))),
-        _ => None,
+    for (k, v) in table {
+        walk(v, &join(prefix, k), &mut out);
     }
+    out
 }
 
 /// `prefix.key`, or `key` at the top.
@@ -194,8 +196,9 @@ mod tests {
     #[test]
     fn non_finite_numbers_are_found_with_their_path() {
         let t = table("[a]\nb = [1.0, nan]\n");
-        assert_eq!(find_non_finite(&t, "").unwrap().key, "a.b[1]");
-        let t = table("[a]\nb = -inf\n");
-        assert_eq!(find_non_finite(&t, "").unwrap().key, "a.b");
+        assert_eq!(all_non_finite(&t, "")[0].key, "a.b[1]");
+        let t = table("[a]\nb = -inf\nc = [nan, 1.0]\n");
+        let keys: Vec<String> = all_non_finite(&t, "").into_iter().map(|p| p.key).collect();
+        assert_eq!(keys, ["a.b", "a.c[0]"]);
     }
 }

@@ -27,11 +27,14 @@
 //! [`ScenarioError`] that names the file and the key.
 
 mod build;
+pub mod check;
+pub mod keys;
 mod merge;
 pub mod safety;
 pub mod schema;
 
 pub use build::{ControllerSpec, NamedController};
+pub use check::Problem;
 
 use std::path::Path;
 
@@ -53,10 +56,19 @@ pub const PAPER_FIS: &str = include_str!("../../../../scenarios/paper-fis.toml")
 /// The robustness study of the paper's experiment, `scenarios/robustness.toml`.
 pub const ROBUSTNESS: &str = include_str!("../../../../scenarios/robustness.toml");
 
+/// The paper's arm and reference on an ideal torque-driven plant with exact sensors,
+/// `scenarios/textbook.toml`.
+pub const TEXTBOOK: &str = include_str!("../../../../scenarios/textbook.toml");
+
+/// The PUMA 560 under gravity, `scenarios/puma560.toml`.
+pub const PUMA560: &str = include_str!("../../../../scenarios/puma560.toml");
+
 /// Built-in scenarios: name and TOML text.
 pub const BUILTIN: &[(&str, &str)] = &[
     ("paper", PAPER),
+    ("textbook", TEXTBOOK),
     ("paper-fis", PAPER_FIS),
+    ("puma560", PUMA560),
     ("robustness", ROBUSTNESS),
 ];
 
@@ -98,6 +110,29 @@ pub enum ScenarioError {
         /// The rule broken, with key path and value.
         error: ParamError,
     },
+    /// Every problem found in the file: unknown, missing or mistyped keys, non-finite
+    /// numbers, broken rules; each with the key as written and, from a file, its line.
+    #[error("{}", problems_text(origin, problems))]
+    Problems {
+        /// File name.
+        origin: String,
+        /// The problems, in file order.
+        problems: Vec<Problem>,
+    },
+}
+
+fn problems_text(origin: &str, problems: &[Problem]) -> String {
+    match problems {
+        [one] => format!("{origin}: {one}"),
+        _ => {
+            let mut s = format!("{origin}: {} problems:", problems.len());
+            for p in problems {
+                s.push_str("\n  ");
+                s.push_str(&p.to_string());
+            }
+            s
+        }
+    }
 }
 
 impl ScenarioError {
@@ -107,6 +142,7 @@ impl ScenarioError {
         match self {
             Self::Schema { key, .. } => Some(key),
             Self::Invalid { error, .. } => Some(&error.key),
+            Self::Problems { problems, .. } => problems.first().map(|p| p.key.as_str()),
             _ => None,
         }
     }
@@ -191,7 +227,8 @@ impl Scenario {
         origin: &str,
         base: Option<&Path>,
     ) -> Result<Self, ScenarioError> {
-        let mut s = Self::from_table(parse(text, origin)?, origin, base)?;
+        let mut s =
+            Self::from_table(parse(text, origin)?, origin, base).map_err(|e| located(e, text))?;
         s.source = text.to_owned();
         Ok(s)
     }
@@ -207,29 +244,62 @@ impl Scenario {
         origin: &str,
         base: Option<&Path>,
     ) -> Result<Self, ScenarioError> {
-        let schema = |key: String, message: String| ScenarioError::Schema {
-            origin: origin.to_owned(),
-            key,
-            message,
-        };
-        let invalid = |error: ParamError| ScenarioError::Invalid {
-            origin: origin.to_owned(),
-            error,
-        };
         let source = toml::to_string(&table).unwrap_or_default();
+        let raw = table.clone();
         let mut table = table;
-        let robot = prepare(&mut table, origin, base)?;
+        let (robot, mut problems) = prepare_all(&mut table, base);
+        let fail = |problems: Vec<Problem>| ScenarioError::Problems {
+            origin: origin.to_owned(),
+            problems,
+        };
+        let Some(robot) = robot.filter(|_| problems.is_empty()) else {
+            return Err(fail(problems));
+        };
         let dof = robot.dof();
-        let file: schema::ScenarioFile =
-            read(toml::Value::Table(table)).map_err(|(k, m)| schema(k, m))?;
-
-        let sim = build::sim(&file.sim).map_err(invalid)?;
-        let rig = build::rig(&file.rig).map_err(invalid)?;
-        let trajectory = build::trajectory(&file.trajectory).map_err(invalid)?;
-        let initial = build::initial(&file.initial, dof).map_err(invalid)?;
-        let metrics = build::metrics(&file.metrics).map_err(invalid)?;
-        let controllers = build::controllers(&file.controller, &robot, base).map_err(invalid)?;
-        let safety = safety::build(file.safety.as_ref(), dof).map_err(invalid)?;
+        let file: schema::ScenarioFile = read(toml::Value::Table(table))
+            .map_err(|(k, m)| fail(vec![Problem::new(check::user_key(&raw, &k), m)]))?;
+        let mut broken = |e: ParamError| {
+            problems.push(Problem::new(
+                check::user_key(&raw, &e.key),
+                format!("{}: {}", e.value, e.rule),
+            ));
+        };
+        let sim = build::sim(&file.sim).map_err(&mut broken).ok();
+        let rig = build::rig(&file.rig)
+            .map_err(|es| es.into_iter().for_each(&mut broken))
+            .ok();
+        let trajectory = build::trajectory(&file.trajectory)
+            .map_err(|es| es.into_iter().for_each(&mut broken))
+            .ok();
+        let initial = build::initial(&file.initial, dof).map_err(&mut broken).ok();
+        let metrics = build::metrics(&file.metrics).map_err(&mut broken).ok();
+        let controllers = build::controllers(&file.controller, &robot, base)
+            .map_err(|es| es.into_iter().for_each(&mut broken))
+            .ok();
+        let safety = safety::build(file.safety.as_ref(), dof)
+            .map_err(&mut broken)
+            .ok();
+        // Each joint's hardware on its own, so that every joint's problem is found.
+        if let (Some(sim), Some(rig)) = (&sim, &rig) {
+            for (i, j) in rig.joints.iter().enumerate() {
+                if let Err(e) = j.validate(sim.period) {
+                    broken(e.within(&format!("rig.joint[{i}]")));
+                }
+            }
+        }
+        let (
+            Some(sim),
+            Some(rig),
+            Some(trajectory),
+            Some(initial),
+            Some(metrics),
+            Some(controllers),
+            Some(safety),
+        ) = (sim, rig, trajectory, initial, metrics, controllers, safety)
+        else {
+            check::dedupe(&mut problems);
+            return Err(fail(problems));
+        };
         // Everything together, as the simulation will see it. Checked on a run of one period:
         // the checks do not depend on the length, and the log of a long run is not allocated
         // just to validate it (a caller estimates its memory first, `sim::Log::bytes_for`).
@@ -244,7 +314,12 @@ impl Scenario {
             },
         )
         .and_then(|s| s.with_safety(safety.clone()))
-        .map_err(invalid)?;
+        .map_err(|e| {
+            fail(vec![Problem::new(
+                check::user_key(&raw, &e.key),
+                format!("{}: {}", e.value, e.rule),
+            )])
+        })?;
         Ok(Self {
             name: file.scenario.name,
             description: file.scenario.description,
@@ -325,7 +400,7 @@ impl Scenario {
 /// A [`ScenarioError`] naming `origin` and the key.
 pub fn expand(text: &str, origin: &str, base: Option<&Path>) -> Result<toml::Table, ScenarioError> {
     let mut table = parse(text, origin)?;
-    prepare(&mut table, origin, base)?;
+    prepare(&mut table, origin, base).map_err(|e| located(e, text))?;
     Ok(table)
 }
 
@@ -339,35 +414,109 @@ fn parse(text: &str, origin: &str) -> Result<toml::Table, ScenarioError> {
 }
 
 /// The steps every table goes through before it is read: non-finite numbers rejected, the
-/// robot built (its joint count shapes the per-joint sections), `rig` and `trajectory`
-/// expanded to one table per joint (idempotent). Returns the robot, built once.
+/// robot built (its joint count shapes the per-joint sections), `rig` (ideal when absent) and
+/// `trajectory` expanded to one table per joint (idempotent). Returns the robot, built once.
 fn prepare(
     table: &mut toml::Table,
     origin: &str,
     base: Option<&Path>,
 ) -> Result<Robot, ScenarioError> {
-    let schema = |key: String, message: String| ScenarioError::Schema {
-        origin: origin.to_owned(),
-        key,
-        message,
+    let (robot, problems) = prepare_all(table, base);
+    match robot {
+        Some(r) if problems.is_empty() => Ok(r),
+        _ => Err(ScenarioError::Problems {
+            origin: origin.to_owned(),
+            problems,
+        }),
+    }
+}
+
+/// [`prepare`], collecting every problem of the table: non-finite numbers, the robot, the
+/// per-joint expansion, and every key against [`keys`] (named as the user wrote it).
+fn prepare_all(table: &mut toml::Table, base: Option<&Path>) -> (Option<Robot>, Vec<Problem>) {
+    let raw = table.clone();
+    let mut problems: Vec<Problem> = merge::all_non_finite(table, "")
+        .into_iter()
+        .map(|p| Problem::new(p.key, p.message))
+        .collect();
+    let robot = match table.get("robot") {
+        None => None,
+        Some(toml::Value::Table(t)) => {
+            let mut found = Vec::new();
+            check::table(t, &keys::ROBOT, "robot", &mut found);
+            if found.is_empty() {
+                match read::<schema::RobotSection>(toml::Value::Table(t.clone())) {
+                    Err((k, m)) => {
+                        problems.push(Problem::new(merge::join("robot", &k), m));
+                        None
+                    }
+                    Ok(section) => match build::robot(&section, base) {
+                        Ok(r) => Some(r),
+                        Err(e) => {
+                            let e = e.within("robot");
+                            problems.push(Problem::new(e.key, format!("{}: {}", e.value, e.rule)));
+                            None
+                        }
+                    },
+                }
+            } else {
+                problems.extend(found);
+                None
+            }
+        }
+        Some(_) => None,
     };
-    if let Some(p) = merge::find_non_finite(table, "") {
-        return Err(schema(p.key, p.message));
+    if !table.contains_key("rig") {
+        let mut all = toml::Table::new();
+        all.insert("all".into(), toml::Value::Table(toml::Table::new()));
+        table.insert("rig".into(), toml::Value::Table(all));
     }
-    let robot_value = table
-        .get("robot")
-        .cloned()
-        .ok_or_else(|| schema("robot".into(), "missing section [robot]".into()))?;
-    let robot_section: schema::RobotSection =
-        read(robot_value).map_err(|(k, m)| schema(merge::join("robot", &k), m))?;
-    let robot = build::robot(&robot_section, base).map_err(|e| ScenarioError::Invalid {
-        origin: origin.to_owned(),
-        error: e.within("robot"),
-    })?;
+    let mut skip = vec!["robot"];
     for section in ["rig", "trajectory"] {
-        merge::expand_joints(table, section, robot.dof()).map_err(|p| schema(p.key, p.message))?;
+        let dof = robot
+            .as_ref()
+            .map_or_else(|| guess_dof(table, section), Robot::dof);
+        if let Err(p) = merge::expand_joints(table, section, dof) {
+            if robot.is_some() || !p.message.contains("joints") {
+                problems.push(Problem::new(p.key, p.message));
+            }
+            skip.push(section);
+        }
     }
-    Ok(robot)
+    let mut found = Vec::new();
+    check::table(table, &keys::ROOT, "", &mut found);
+    for p in found {
+        let first = p.key.split(['.', '[']).next().unwrap_or("");
+        if p.key == "robot" || !skip.contains(&first) {
+            problems.push(Problem::new(check::user_key(&raw, &p.key), p.message));
+        }
+    }
+    check::dedupe(&mut problems);
+    (robot, problems)
+}
+
+/// The joint count a section implies when the robot could not be built.
+fn guess_dof(table: &toml::Table, section: &str) -> usize {
+    table
+        .get(section)
+        .and_then(|s| s.get("joint"))
+        .and_then(toml::Value::as_array)
+        .map_or(1, Vec::len)
+        .max(1)
+}
+
+/// `e` with the line and column of each problem in `text`.
+fn located(e: ScenarioError, text: &str) -> ScenarioError {
+    match e {
+        ScenarioError::Problems {
+            origin,
+            mut problems,
+        } => {
+            check::locate(&mut problems, text);
+            ScenarioError::Problems { origin, problems }
+        }
+        e => e,
+    }
 }
 
 /// Deserialises `value` as `T`, returning the key path and message of the first problem.
@@ -382,14 +531,29 @@ fn read<T: serde::de::DeserializeOwned>(value: toml::Value) -> Result<T, (String
             .filter(|l| !l.starts_with("in `") && !l.trim().is_empty())
             .collect::<Vec<_>>()
             .join(" ");
-        let hint = if path.starts_with("rig.joint[") || path.starts_with("trajectory.joint[") {
-            " (keys of [rig.all] and [trajectory.all] are checked on every joint)"
-        } else {
-            ""
-        };
         (
             if path == "." { String::new() } else { path },
-            format!("{message}{hint}"),
+            plain_words(&message),
         )
     })
+}
+
+/// A serde message without Rust type names (`expected struct FrictionSection` becomes
+/// `expected a table`, `u32` a whole number, `f64` a number).
+fn plain_words(message: &str) -> String {
+    let mut out = Vec::new();
+    let mut words = message.split(' ').peekable();
+    while let Some(w) = words.next() {
+        match w {
+            "struct" | "enum" | "map" if words.peek().is_some() => {
+                words.next();
+                out.push("a table".to_owned());
+            }
+            "f64" | "f32" => out.push("a number".to_owned()),
+            "i64" | "u64" | "u32" | "usize" | "i32" => out.push("a whole number".to_owned()),
+            "sequence" => out.push("a list".to_owned()),
+            _ => out.push(w.to_owned()),
+        }
+    }
+    out.join(" ").replace("a a ", "a ")
 }

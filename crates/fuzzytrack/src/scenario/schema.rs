@@ -45,6 +45,41 @@ impl<'de> Deserialize<'de> for PerJoint {
     }
 }
 
+/// A square matrix as written: a number (times the identity), a list (the diagonal) or a
+/// list of rows.
+#[derive(Debug, Clone, PartialEq)]
+pub enum MatrixValue {
+    /// `x I`.
+    Scalar(f64),
+    /// `diag(d)`.
+    Diagonal(Vec<f64>),
+    /// Rows.
+    Rows(Vec<Vec<f64>>),
+}
+
+impl<'de> Deserialize<'de> for MatrixValue {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Scalar(f64),
+            Diagonal(Vec<f64>),
+            Rows(Vec<Vec<f64>>),
+        }
+        Ok(
+            match Raw::deserialize(d).map_err(|_| {
+                serde::de::Error::custom(
+                    "expected a number (times the identity), a list (the diagonal) or a list of rows",
+                )
+            })? {
+                Raw::Scalar(x) => Self::Scalar(x),
+                Raw::Diagonal(v) => Self::Diagonal(v),
+                Raw::Rows(r) => Self::Rows(r),
+            },
+        )
+    }
+}
+
 /// A number or the word `"none"` (for limits that can be absent).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Limit {
@@ -228,20 +263,57 @@ pub struct RigSection {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointRigSection {
-    /// DAC.
+    /// DAC (absent: ideal, no limit).
+    #[serde(default)]
     pub dac: DacSection,
-    /// Drive.
+    /// Drive (absent: an ideal torque drive, gain 1, no limit).
+    #[serde(default)]
     pub drive: DriveSection,
     /// Motor (voltage drives only).
     pub motor: Option<MotorSection>,
     /// Gear (voltage drives only).
     pub gear: Option<GearSection>,
-    /// Friction.
-    pub friction: FrictionSection,
-    /// Position sensor.
+    /// Friction (absent: none).
+    pub friction: Option<FrictionSection>,
+    /// Position sensor (absent: exact).
+    #[serde(default)]
     pub sensor: SensorSection,
-    /// Velocity estimator.
+    /// Velocity estimator (absent: exact).
+    #[serde(default)]
     pub velocity: VelocitySection,
+}
+
+impl Default for DacSection {
+    /// An ideal converter: no limit, no quantisation.
+    fn default() -> Self {
+        Self {
+            limit: Limit::None,
+            bits: 0,
+            range: 1.0,
+        }
+    }
+}
+
+impl Default for DriveSection {
+    /// An ideal torque source: gain 1 N m per command unit, no limit.
+    fn default() -> Self {
+        Self::Torque {
+            gain: 1.0,
+            limit: Limit::None,
+        }
+    }
+}
+
+impl Default for SensorSection {
+    fn default() -> Self {
+        Self::Exact {}
+    }
+}
+
+impl Default for VelocitySection {
+    fn default() -> Self {
+        Self::Exact {}
+    }
 }
 
 /// `dac`
@@ -604,8 +676,8 @@ pub enum ControllerSection {
         boundary_layer: PerJoint,
         /// `constant` (with `m_hat`, `h_hat`) or `model` (with `model`).
         estimate: String,
-        /// Constant `M̂` [kg m²], rows.
-        m_hat: Option<Vec<Vec<f64>>>,
+        /// Constant `M̂` [kg m²]: a number (times the identity), the diagonal, or rows.
+        m_hat: Option<MatrixValue>,
         /// Constant `ĥ` [N m].
         h_hat: Option<PerJoint>,
         /// The model for `estimate = "model"`.

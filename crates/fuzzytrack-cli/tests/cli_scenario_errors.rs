@@ -1,0 +1,229 @@
+//! Scenarios a person can write in one go: every problem of a file reported at once, with
+//! its line and column, named by the key as written (`rig.all...`), the type and unit
+//! expected, never a Rust type name; defaults for absent hardware; `m_hat` as a number, a
+//! diagonal or rows; the built-ins listed; `scenario keys`.
+
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
+    c.env("NO_COLOR", "1").env_remove("FUZZYTRACK_MAX_MEMORY");
+    c
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn paper_with(edits: &[(&str, &str)]) -> String {
+    let mut t = fuzzytrack::scenario::PAPER.to_owned();
+    for (from, to) in edits {
+        assert!(t.contains(from), "{from}");
+        t = t.replacen(from, to, 1);
+    }
+    t
+}
+
+/// Line (1-based) of the first line of `text` that starts with `start`.
+fn line_of(text: &str, start: &str) -> usize {
+    text.lines().position(|l| l.starts_with(start)).unwrap() + 1
+}
+
+fn check(text: &str) -> Output {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("mine.toml");
+    std::fs::write(&f, text).unwrap();
+    run(&["scenario", "check", f.to_str().unwrap()])
+}
+
+#[test]
+fn every_problem_of_a_file_is_reported_at_once_with_its_line() {
+    let text = paper_with(&[
+        ("bits = 16 ", "bitz = 16 "),
+        ("resistance = 293.354391", "resistance = \"high\""),
+        ("kind = \"h_bridge\"", "kind = \"hbridge\""),
+        ("a_u = [5.0, 5.0]", "a_u = [5.0, nan]"),
+        ("static = 0.12 ", "static = 0.05 "),
+        ("window_start = 2.0", "window_start = -2.0"),
+        ("[scenario]", "[scenarioo]\n[scenario]"),
+    ]);
+    let o = check(&text);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    for (key, words, line) in [
+        ("scenarioo", "unknown key", line_of(&text, "[scenarioo]")),
+        (
+            "rig.all.dac.bitz",
+            "did you mean `bits`",
+            line_of(&text, "bitz"),
+        ),
+        (
+            "rig.all.drive.kind",
+            "did you mean \"h_bridge\"",
+            line_of(&text, "kind = \"hbridge\""),
+        ),
+        (
+            "rig.all.motor.resistance",
+            "expected a number [ohm], found string \"high\"",
+            line_of(&text, "resistance"),
+        ),
+        (
+            "controller[1].a_u[1]",
+            "not a finite number",
+            line_of(&text, "a_u"),
+        ),
+    ] {
+        let l = err
+            .lines()
+            .find(|l| l.contains(&format!("{key}: ")))
+            .unwrap_or_else(|| panic!("{key} is not reported:\n{err}"));
+        assert!(l.contains(words), "{key}: {l}");
+        assert!(l.contains(&format!("(line {line}, column")), "{key}: {l}");
+    }
+    // Once the keys are right, every rule broken is reported at once too.
+    let text = paper_with(&[
+        ("static = 0.12 ", "static = 0.05 "),
+        ("window_start = 2.0", "window_start = -2.0"),
+        ("kp = [40.0, 30.0]", "kp = [40.0, 30.0, 1.0]"),
+        (
+            "sensor = { offset_volts = -0.0045 }",
+            "sensor = { offset_volts = -0.0045 }\ngear = { ratio = -3.0 }",
+        ),
+    ]);
+    let err = stderr(&check(&text));
+    for key in [
+        "rig.all.friction.static: 0.05",
+        "metrics.window_start: -2",
+        "controller[0].kp: 3 values",
+        "rig.joint[1].gear.ratio: -3",
+    ] {
+        assert!(err.contains(key), "{key}:\n{err}");
+    }
+    assert!(err.contains("4 problems"), "{err}");
+}
+
+#[test]
+fn no_rust_type_names_reach_the_user() {
+    for edit in [
+        (
+            "[rig.all.friction]          #",
+            "[rig.all.friction.x]          #",
+        ),
+        ("friction]          #", "friction]\nmodel = 3 #"),
+        ("q_deg = [10.0, -10.0]", "q_deg = \"ten\""),
+        ("m_hat = [[0.5, 0.0], [0.0, 0.3]]", "m_hat = \"big\""),
+        ("model = \"robot\"", "model = 3"),
+        ("[[controller]]              # eq. (31)", "[controller]"),
+        ("[robot] ", "[robot.x]\n[robot] "),
+    ] {
+        let o = check(&paper_with(&[edit]));
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{edit:?}: {err}");
+        for rust in [
+            "struct",
+            "enum ",
+            "Section",
+            "f64",
+            "i64",
+            "usize",
+            "Vec<",
+            "invalid type",
+        ] {
+            assert!(!err.contains(rust), "{edit:?}: `{rust}` in\n{err}");
+        }
+    }
+}
+
+#[test]
+fn absent_hardware_takes_sensible_defaults_and_m_hat_has_three_forms() {
+    // No [rig] at all: an ideal torque-driven plant with exact sensors.
+    let text = fuzzytrack::scenario::TEXTBOOK;
+    let start = text.find("[rig.all.drive]").unwrap();
+    let end = text.find("[trajectory.all]").unwrap();
+    let no_rig = format!("{}{}", &text[..start], &text[end..]);
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("bare.toml");
+    for m_hat in [
+        "m_hat = 0.001\nh_hat = 0.0",
+        "m_hat = [0.0015, 0.0004]\nh_hat = [0.0, 0.0]",
+        "m_hat = [[0.0015, 0.0], [0.0, 0.0004]]\nh_hat = 0.0",
+    ] {
+        let t = no_rig.replacen(
+            "estimate = \"model\"",
+            &format!("estimate = \"constant\"\n{m_hat}"),
+            1,
+        );
+        let t = t.replacen("model = \"robot\"             # estimate", "# estimate", 1);
+        std::fs::write(&f, &t).unwrap();
+        let o = run(&["compare", f.to_str().unwrap(), "--no-files", "--json"]);
+        assert!(o.status.success(), "{m_hat}: {}", stderr(&o));
+        let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        assert_eq!(json["units"]["command"], "N m", "a torque drive by default");
+    }
+    // The same plant written out (the built-in textbook) gives the same numbers.
+    std::fs::write(&f, &no_rig).unwrap();
+    let bare = run(&["compare", f.to_str().unwrap(), "--no-files", "--json"]);
+    let full = run(&["compare", "textbook", "--no-files", "--json"]);
+    assert!(bare.status.success() && full.status.success());
+    let a: serde_json::Value = serde_json::from_slice(&bare.stdout).unwrap();
+    let b: serde_json::Value = serde_json::from_slice(&full.stdout).unwrap();
+    assert_eq!(a["controllers"], b["controllers"]);
+    // A wrong m_hat size is named with its forms.
+    let t = no_rig.replacen(
+        "estimate = \"model\"",
+        "estimate = \"constant\"\nm_hat = [1.0, 2.0, 3.0]\nh_hat = 0.0",
+        1,
+    );
+    let t = t.replacen("model = \"robot\"             # estimate", "# estimate", 1);
+    let err = stderr(&check(&t));
+    assert!(err.contains("controller[3].m_hat"), "{err}");
+}
+
+#[test]
+fn every_built_in_is_listed_shown_and_valid() {
+    let list = stdout(&run(&["scenario", "list"]));
+    for (name, _) in fuzzytrack::scenario::BUILTIN {
+        assert!(list.lines().any(|l| l.starts_with(name)), "{name}: {list}");
+        let o = run(&["scenario", "check", name]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let o = run(&["scenario", "show", name]);
+        assert!(o.status.success() && !o.stdout.is_empty(), "{name}");
+    }
+    for name in ["paper", "textbook", "puma560", "paper-fis", "robustness"] {
+        assert!(list.contains(name), "{name}");
+    }
+}
+
+#[test]
+fn scenario_keys_prints_each_kind_with_units_and_defaults() {
+    let o = run(&["scenario", "keys"]);
+    assert!(o.status.success());
+    let all = stdout(&o);
+    for needle in [
+        "[rig.all.motor]",
+        "resistance",
+        "[ohm]",
+        "kind = \"h_bridge\"",
+        "kind = \"smc\"",
+        "default: an ideal DAC",
+        "m_hat",
+    ] {
+        assert!(all.contains(needle), "{needle}");
+    }
+    let o = run(&["scenario", "keys", "controller"]);
+    let one = stdout(&o);
+    assert!(
+        one.contains("kind = \"pd\"") && !one.contains("[sim]"),
+        "{one}"
+    );
+    let o = run(&["scenario", "keys", "nosuch"]);
+    assert_eq!(o.status.code(), Some(2));
+}

@@ -217,6 +217,8 @@ pub const ROOT: Section = Section {
             "",
             "none (nothing checked)",
             "the safety supervisor's limits (keys in scenario/safety.rs)",
+        ),
+        opt(
             "tune",
             Ty::Any,
             "",

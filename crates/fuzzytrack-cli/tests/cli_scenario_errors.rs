@@ -100,10 +100,10 @@ fn every_problem_of_a_file_is_reported_at_once_with_its_line() {
     ]);
     let err = stderr(&check(&text));
     for key in [
-        "rig.all.friction.static: 0.05",
-        "metrics.window_start: -2",
-        "controller[0].kp: 3 values",
-        "rig.joint[1].gear.ratio: -3",
+        "rig.all.friction.static = 0.05:",
+        "metrics.window_start = -2:",
+        "controller[0].kp = 3 values:",
+        "rig.joint[1].gear.ratio = -3:",
     ] {
         assert!(err.contains(key), "{key}:\n{err}");
     }

@@ -17,6 +17,8 @@ use super::merge::join;
 pub struct Problem {
     /// Key path as the user wrote it, e.g. `rig.all.motor.resistance`.
     pub key: String,
+    /// The value, when the problem is a rule it breaks (`key = value: rule`).
+    pub value: Option<String>,
     /// What is wrong.
     pub message: String,
     /// Line and column (1-based) of the key in the file, when known.
@@ -28,8 +30,17 @@ impl Problem {
     pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             key: key.into(),
+            value: None,
             message: message.into(),
             at: None,
+        }
+    }
+
+    /// `key = value` breaks `rule`.
+    pub fn rule(key: impl Into<String>, value: impl Into<String>, rule: impl Into<String>) -> Self {
+        Self {
+            value: Some(value.into()),
+            ..Self::new(key, rule)
         }
     }
 }
@@ -38,6 +49,8 @@ impl std::fmt::Display for Problem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.key.is_empty() {
             write!(f, "{}", self.message)?;
+        } else if let Some(v) = &self.value {
+            write!(f, "{} = {v}: {}", self.key, self.message)?;
         } else {
             write!(f, "{}: {}", self.key, self.message)?;
         }

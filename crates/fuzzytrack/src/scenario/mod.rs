@@ -259,9 +259,10 @@ impl Scenario {
         let file: schema::ScenarioFile = read(toml::Value::Table(table))
             .map_err(|(k, m)| fail(vec![Problem::new(check::user_key(&raw, &k), m)]))?;
         let mut broken = |e: ParamError| {
-            problems.push(Problem::new(
+            problems.push(Problem::rule(
                 check::user_key(&raw, &e.key),
-                format!("{}: {}", e.value, e.rule),
+                e.value,
+                e.rule,
             ));
         };
         let sim = build::sim(&file.sim).map_err(&mut broken).ok();
@@ -315,9 +316,10 @@ impl Scenario {
         )
         .and_then(|s| s.with_safety(safety.clone()))
         .map_err(|e| {
-            fail(vec![Problem::new(
+            fail(vec![Problem::rule(
                 check::user_key(&raw, &e.key),
-                format!("{}: {}", e.value, e.rule),
+                e.value,
+                e.rule,
             )])
         })?;
         Ok(Self {
@@ -454,7 +456,7 @@ fn prepare_all(table: &mut toml::Table, base: Option<&Path>) -> (Option<Robot>, 
                         Ok(r) => Some(r),
                         Err(e) => {
                             let e = e.within("robot");
-                            problems.push(Problem::new(e.key, format!("{}: {}", e.value, e.rule)));
+                            problems.push(Problem::rule(e.key, e.value, e.rule));
                             None
                         }
                     },

@@ -9,29 +9,18 @@ pub mod scenario;
 pub mod sweep;
 pub mod tune;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::anyhow;
-use fuzzytrack::scenario::{BUILTIN, Scenario};
+use fuzzytrack::scenario::Scenario;
 
 use crate::{CliError, RunOptions};
 
 /// Loads the scenario named on the command line: a file, or a built-in name; the paper's
 /// experiment when none is given.
 pub fn load_scenario(arg: Option<&str>) -> Result<Scenario, CliError> {
-    let arg = arg.unwrap_or("paper");
-    let path = Path::new(arg);
-    if path.exists() {
-        return Scenario::load(path).map_err(|e| CliError::BadInput(anyhow!(e)));
-    }
-    if let Some(s) = Scenario::builtin(arg) {
-        return Ok(s);
-    }
-    let names: Vec<&str> = BUILTIN.iter().map(|(n, _)| *n).collect();
-    Err(CliError::BadInput(anyhow!(
-        "{arg}: no such file, and not a built-in scenario (built-in: {})",
-        names.join(", ")
-    )))
+    fuzzytrack::scenario::load_named(arg.unwrap_or("paper"))
+        .map_err(|e| CliError::BadInput(anyhow!(e)))
 }
 
 /// The scenario of `opts`, idealised if asked.

@@ -2,11 +2,10 @@
 //! robot at one state.
 
 use std::fmt::Write as _;
-use std::path::Path;
 use std::process::ExitCode;
 
 use anyhow::anyhow;
-use fuzzytrack::model::{Dynamics, Planar2, Robot, builtin, dh, urdf};
+use fuzzytrack::model::{Dynamics, Robot, builtin};
 use nalgebra::{DMatrix, Vector3};
 use serde::Serialize;
 
@@ -71,38 +70,7 @@ pub fn robots() -> Result<ExitCode, CliError> {
 
 /// Loads a robot named on the command line, with an optional gravity override.
 pub fn load_robot(arg: &str, gravity: Option<Vector3<f64>>) -> Result<Robot, CliError> {
-    if arg == "planar2" {
-        let mut p = fuzzytrack::model::Planar2Params::PAPER;
-        if let Some(g) = gravity {
-            // The closed form is planar: only gravity along -y of its plane is meaningful.
-            if g.x != 0.0 || g.z != 0.0 || g.y > 0.0 {
-                return Err(bad(
-                    "planar2: --gravity must be 0,-g,0 (the closed form's plane is x-y, gravity along -y)",
-                ));
-            }
-            p.gravity = -g.y;
-        }
-        return Ok(Robot::Planar2(Planar2::new(p).map_err(bad)?));
-    }
-    let path = Path::new(arg);
-    let chain = if path.exists() {
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("urdf") | Some("xml") => urdf::from_file(path).map_err(bad)?,
-            Some("toml") => dh::from_file(path).map_err(bad)?,
-            _ => {
-                return Err(bad(format!(
-                    "{arg}: unknown robot file type (expected .urdf or a DH table in .toml)"
-                )));
-            }
-        }
-    } else {
-        builtin::load(arg).map_err(|e| bad(format!("{arg}: no such file, and {e}")))?
-    };
-    let chain = match gravity {
-        Some(g) => chain.with_gravity(g).map_err(bad)?,
-        None => chain,
-    };
-    Ok(Robot::from(chain))
+    fuzzytrack::model::load(arg, gravity).map_err(bad)
 }
 
 /// Parses `a,b,c` into `n` finite numbers.

@@ -11,18 +11,9 @@ use crate::{CliError, RunOptions, term};
 /// Runs one controller and writes its outputs.
 pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
     let scenario = super::scenario_for(opts)?;
-    let Some(controller) = scenario.controller(name) else {
-        let names: Vec<&str> = scenario
-            .controllers
-            .iter()
-            .map(|c| c.name.as_str())
-            .collect();
-        return Err(CliError::BadInput(anyhow!(
-            "{}: no controller called {name} (it has: {})",
-            scenario.origin,
-            names.join(", ")
-        )));
-    };
+    let controller = scenario
+        .find_controller(name)
+        .map_err(|e| CliError::BadInput(anyhow!(e)))?;
     crate::budget::check_runs(
         &scenario,
         &[controller],

@@ -19,6 +19,8 @@ pub mod base_params;
 pub mod chain;
 #[cfg(feature = "dh")]
 pub mod dh;
+#[cfg(all(feature = "urdf", feature = "dh"))]
+pub mod load;
 pub mod planar2;
 pub mod regressor;
 pub mod robot;
@@ -28,6 +30,8 @@ pub mod urdf;
 pub use base_params::BaseParameters;
 pub use chain::builtin;
 pub use chain::{Chain, ChainData, ChainParams, JacobianFrame, PARAMS_PER_JOINT};
+#[cfg(all(feature = "urdf", feature = "dh"))]
+pub use load::{RobotLoadError, load};
 pub use planar2::{Planar2, Planar2Params};
 pub use regressor::InertialRegressor;
 pub use robot::{Robot, RobotData};

@@ -30,11 +30,13 @@ mod build;
 pub mod check;
 pub mod keys;
 mod merge;
+mod named;
 pub mod safety;
 pub mod schema;
 
 pub use build::{ControllerSpec, NamedController};
 pub use check::Problem;
+pub use named::{LookupError, load_named};
 
 use std::path::Path;
 

@@ -31,6 +31,7 @@ pub mod check;
 pub mod keys;
 mod merge;
 mod named;
+pub mod report;
 pub mod safety;
 pub mod schema;
 

@@ -1,0 +1,343 @@
+//! The results of running a scenario's controllers: the runs themselves ([`RunResult`],
+//! [`run_one`], [`run_all`]) and the data model of the command line's `results.json`
+//! ([`Results`], built by [`results`]). One implementation, shared by the command line and the
+//! Python package, so that both report the same numbers under the same keys.
+
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{NamedController, Scenario};
+use crate::control::Controller;
+use crate::metrics::{self, CommandMetrics, ErrorMetrics, JointMetrics};
+use crate::rig::ActuatorParams;
+use crate::sim::{Channel, Log, Outcome};
+
+/// One controller's run.
+#[derive(Debug, Clone)]
+pub struct RunResult {
+    /// Controller name.
+    pub name: String,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Per-joint measures.
+    pub metrics: Vec<JointMetrics>,
+    /// The recording.
+    pub log: Log,
+    /// Wall-clock time of the simulation [s].
+    pub wall_seconds: f64,
+}
+
+/// Runs the given controllers of `scenario`, in parallel (one thread per controller, at most
+/// the machine's parallelism at a time), in the order given.
+#[must_use]
+pub fn run_all(scenario: &Scenario, controllers: &[&NamedController]) -> Vec<RunResult> {
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut results: Vec<Option<RunResult>> = (0..controllers.len()).map(|_| None).collect();
+    for chunk_start in (0..controllers.len()).step_by(threads.max(1)) {
+        let chunk = &controllers[chunk_start..(chunk_start + threads).min(controllers.len())];
+        std::thread::scope(|s| {
+            let handles: Vec<_> = chunk
+                .iter()
+                .map(|c| s.spawn(move || run_one(scenario, c)))
+                .collect();
+            for (i, h) in handles.into_iter().enumerate() {
+                results[chunk_start + i] = Some(h.join().expect("a simulation thread panicked"));
+            }
+        });
+    }
+    results
+        .into_iter()
+        .map(|r| r.expect("every run finished"))
+        .collect()
+}
+
+/// Runs one controller of `scenario`.
+#[must_use]
+pub fn run_one(scenario: &Scenario, c: &NamedController) -> RunResult {
+    let mut controller = c.build().expect("validated with the scenario");
+    run_controller(scenario, &c.name, controller.as_mut())
+}
+
+/// Runs `controller` (any controller for the scenario's joints, e.g. one built outside it) in
+/// the closed loop of `scenario` and measures it; the result is called `name`.
+///
+/// # Panics
+/// If the controller drives another number of joints than the scenario's robot has.
+pub fn run_controller(
+    scenario: &Scenario,
+    name: &str,
+    controller: &mut dyn Controller,
+) -> RunResult {
+    let mut sim = scenario.simulation();
+    let start = Instant::now();
+    let outcome = sim
+        .run(controller)
+        .expect("controllers are built for the scenario's robot");
+    let wall_seconds = start.elapsed().as_secs_f64();
+    let metrics = metrics::from_log(
+        sim.log(),
+        scenario.sim.period,
+        &scenario.command_limits(),
+        &scenario.metrics,
+    );
+    RunResult {
+        name: name.to_owned(),
+        outcome,
+        metrics,
+        log: sim.log().clone(),
+        wall_seconds,
+    }
+}
+
+/// Unit of the commands: volts on a voltage-driven rig, N m on a torque drive.
+#[must_use]
+pub fn command_unit(scenario: &Scenario) -> &'static str {
+    match scenario.rig.joints.first().map(|j| &j.actuator) {
+        Some(ActuatorParams::Torque(_)) => "N m",
+        _ => "V",
+    }
+}
+
+/// `results.json`.
+#[derive(Serialize)]
+pub struct Results {
+    /// Program that wrote it.
+    pub program: &'static str,
+    /// Its version.
+    pub version: &'static str,
+    /// The scenario.
+    pub scenario: ScenarioInfo,
+    /// Units of the fields.
+    pub units: Units,
+    /// The measure window.
+    pub metrics_window: Window,
+    /// One entry per controller, in the scenario's order.
+    pub controllers: Vec<ControllerResult>,
+}
+
+/// Which scenario ran.
+#[derive(Serialize)]
+pub struct ScenarioInfo {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// File or built-in.
+    pub origin: String,
+    /// `twin` (as written) or `ideal` (every rig imperfection off).
+    pub plant: &'static str,
+    /// Joints.
+    pub joints: usize,
+    /// Run length [s].
+    pub duration_s: f64,
+    /// Control period [s].
+    pub period_s: f64,
+}
+
+/// Units of the results.
+#[derive(Serialize)]
+pub struct Units {
+    /// Errors.
+    pub error: &'static str,
+    /// Commands.
+    pub command: &'static str,
+    /// Times.
+    pub time: &'static str,
+}
+
+/// The window of the measures.
+#[derive(Serialize)]
+pub struct Window {
+    /// [s]
+    pub start_s: f64,
+    /// [s]; null for the end of the run.
+    pub end_s: Option<f64>,
+}
+
+/// One controller's results.
+#[derive(Serialize)]
+pub struct ControllerResult {
+    /// Name.
+    pub name: String,
+    /// How the run ended.
+    pub outcome: OutcomeInfo,
+    /// Simulated samples.
+    pub samples: usize,
+    /// Per-joint measures.
+    pub joints: Vec<JointResult>,
+}
+
+/// How a run ended.
+#[derive(Serialize)]
+pub struct OutcomeInfo {
+    /// `completed`, `diverged`, `tripped` (safety supervisor), `fault` (hardware) or
+    /// `stopped` (a signal).
+    pub status: &'static str,
+    /// When it ended early [s].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_s: Option<f64>,
+    /// On which joint (1-based).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub joint: Option<usize>,
+    /// Why.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cause: Option<String>,
+}
+
+impl OutcomeInfo {
+    fn new(o: &Outcome) -> Self {
+        Self {
+            status: o.status(),
+            time_s: o.time(),
+            joint: o.joint().map(|j| j + 1),
+            cause: o.cause(),
+        }
+    }
+}
+
+/// Error measures, with units in the names.
+#[derive(Serialize)]
+pub struct ErrorResult {
+    /// eq. (29) [rad]
+    pub rms_rad: f64,
+    /// eq. (30) [rad]
+    pub max_abs_rad: f64,
+    /// [rad s]
+    pub iae_rad_s: f64,
+    /// [rad² s]
+    pub ise_rad2_s: f64,
+    /// [rad s²]
+    pub itae_rad_s2: f64,
+    /// [s]; null if it never settles.
+    pub settling_time_s: Option<f64>,
+}
+
+impl From<&ErrorMetrics> for ErrorResult {
+    fn from(m: &ErrorMetrics) -> Self {
+        Self {
+            rms_rad: m.rms,
+            max_abs_rad: m.max_abs,
+            iae_rad_s: m.iae,
+            ise_rad2_s: m.ise,
+            itae_rad_s2: m.itae,
+            settling_time_s: m.settling_time,
+        }
+    }
+}
+
+/// Command measures (in the unit of `units.command`).
+#[derive(Serialize)]
+pub struct CommandResult {
+    /// RMS of the applied command.
+    pub rms: f64,
+    /// Peak applied command.
+    pub peak: f64,
+    /// Peak requested command, before the DAC limit.
+    pub peak_requested: f64,
+    /// Fraction of samples at the limit [-].
+    pub saturated_fraction: f64,
+    /// Total variation (chattering).
+    pub total_variation: f64,
+}
+
+impl From<&CommandMetrics> for CommandResult {
+    fn from(m: &CommandMetrics) -> Self {
+        Self {
+            rms: m.rms,
+            peak: m.peak,
+            peak_requested: m.peak_requested,
+            saturated_fraction: m.saturated_fraction,
+            total_variation: m.total_variation,
+        }
+    }
+}
+
+/// One joint's measures.
+#[derive(Serialize)]
+pub struct JointResult {
+    /// 1-based joint number.
+    pub joint: usize,
+    /// From the true angle.
+    pub error: ErrorResult,
+    /// From the measured angle (what the rig's software sees).
+    pub measured_error: ErrorResult,
+    /// The command.
+    pub command: CommandResult,
+}
+
+/// Builds `results.json` from the runs.
+#[must_use]
+pub fn results(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> Results {
+    Results {
+        program: "fuzzytrack",
+        version: env!("CARGO_PKG_VERSION"),
+        scenario: ScenarioInfo {
+            name: scenario.name.clone(),
+            description: scenario.description.clone(),
+            origin: scenario.origin.clone(),
+            plant: if ideal { "ideal" } else { "twin" },
+            joints: scenario.rig.dof(),
+            duration_s: scenario.sim.duration,
+            period_s: scenario.sim.period,
+        },
+        units: Units {
+            error: "rad",
+            command: command_unit(scenario),
+            time: "s",
+        },
+        metrics_window: Window {
+            start_s: scenario.metrics.window_start,
+            end_s: scenario.metrics.window_end,
+        },
+        controllers: runs
+            .iter()
+            .map(|r| ControllerResult {
+                name: r.name.clone(),
+                outcome: OutcomeInfo::new(&r.outcome),
+                samples: r.log.len(),
+                joints: r
+                    .metrics
+                    .iter()
+                    .enumerate()
+                    .map(|(i, m)| JointResult {
+                        joint: i + 1,
+                        error: (&m.error).into(),
+                        measured_error: (&m.measured_error).into(),
+                        command: (&m.command).into(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// The column names of a run's time series (`timeseries-NAME.csv`): `t_s`, then every channel
+/// of every joint with its unit (`q_ref_1_rad`, ..., `command_2_V`), then the controller's
+/// internal signals (`V_1`, `s_2`, ...).
+#[must_use]
+pub fn timeseries_columns(scenario: &Scenario, log: &Log) -> Vec<String> {
+    let n = log.dof();
+    let unit = command_unit(scenario);
+    let torque = unit == "N m";
+    let mut header = vec!["t_s".to_owned()];
+    for ch in Channel::ALL {
+        for i in 0..n {
+            header.push(format!(
+                "{}_{}_{}",
+                ch.name(),
+                i + 1,
+                ch.unit(unit, torque)
+                    .replace(' ', "")
+                    .replace('/', "_per_")
+                    .replace("^2", "2")
+            ));
+        }
+    }
+    for name in log.internal_names() {
+        for i in 0..n {
+            header.push(format!("{name}_{}", i + 1));
+        }
+    }
+    header
+}

@@ -1,7 +1,8 @@
 //! `fuzzytrack`: reproduce the paper's experiment, compare controllers, inspect scenarios.
 //!
-//! Exit codes: 0 success, 1 a run failed (diverged) or output could not be written, 2 bad
-//! input (command line, scenario file, existing output folder).
+//! Exit codes: 0 success, 1 a run failed (diverged, tripped) or output could not be written, 2 bad
+//! input (command line, scenario file, existing output folder), 3 a rig could not be had
+//! (`control`), 128 + the signal for a `control` run stopped by SIGINT or SIGTERM.
 
 mod budget;
 mod commands;
@@ -27,6 +28,8 @@ pub enum CliError {
     BadInput(anyhow::Error),
     /// A failed run or I/O: exit code 1.
     Failed(anyhow::Error),
+    /// The rig or the real-time set-up could not be had (`control`; nothing ran): exit code 3.
+    Unavailable(anyhow::Error),
 }
 
 impl From<anyhow::Error> for CliError {
@@ -59,6 +62,9 @@ enum Command {
     Run(RunArgs),
     /// Run a robustness study (the scenario's [study]): every controller on every trial.
     Sweep(commands::sweep::SweepArgs),
+    /// Run one controller in real time against a rig: the twin paced by the wall clock, or a
+    /// plant over UDP (exit code 3: the rig or the real-time set-up could not be had).
+    Control(commands::control::ControlArgs),
     /// Tune the controllers' gains with an equal budget (nominal or over a study's trials),
     /// then compare them and validate them on fresh trials.
     Tune(commands::tune::TuneArgs),
@@ -164,6 +170,7 @@ fn main() -> ExitCode {
             None => commands::run::run(a.controller.as_deref().unwrap_or_default(), &a.run),
         },
         Command::Sweep(a) => commands::sweep::run(&a),
+        Command::Control(a) => commands::control::run(&a),
         Command::Merge(a) => commands::merge::run(&a),
         Command::Tune(a) => commands::tune::run(&a),
         Command::Scenario(ScenarioCommand::Show { name }) => commands::scenario::show(name),
@@ -187,6 +194,10 @@ fn main() -> ExitCode {
         Err(CliError::Failed(e)) => {
             term::note(&format!("{} {e:#}", term::red("error:")));
             ExitCode::from(1)
+        }
+        Err(CliError::Unavailable(e)) => {
+            term::note(&format!("{} {e:#}", term::red("error:")));
+            ExitCode::from(3)
         }
     }
 }

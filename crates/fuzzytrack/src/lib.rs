@@ -13,6 +13,7 @@
 //!   controller side ([`sim::ControlLoop`]) against a [`hardware::Hardware`];
 //! - [`hardware`]: the plant side: a hardware interface with a lifecycle, the digital twin;
 //! - [`safety`]: the safety supervisor (limits, sensor plausibility, watchdog);
+//! - [`runtime`]: the same loop in real time (deadlines, real-time scheduling, a lock-free log);
 //! - [`metrics`]: the paper's performance measures and more;
 //! - [`study`] and [`tune`]: robustness studies and equal-budget gain tuning over scenarios.
 
@@ -23,6 +24,7 @@ pub mod metrics;
 pub mod model;
 pub mod numeric;
 pub mod rig;
+pub mod runtime;
 pub mod safety;
 #[cfg(feature = "scenario")]
 pub mod scenario;

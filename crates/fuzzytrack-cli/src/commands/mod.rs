@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod compare;
+pub mod control;
 pub mod fis;
 pub mod merge;
 pub mod robot;

@@ -7,7 +7,7 @@
 //! folder after it was removed.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 use std::sync::{Mutex, MutexGuard, Once};
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
@@ -15,6 +15,19 @@ use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
 static ACTIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 static ENDING: AtomicBool = AtomicBool::new(false);
 static INSTALL: Once = Once::new();
+static DEFER: AtomicBool = AtomicBool::new(false);
+
+/// The first SIGINT or SIGTERM received while [`defer`] is on (0: none). A real-time run
+/// (`fuzzytrack control`) polls it every period, sends the safe command, writes its log and
+/// results and ends itself; a second signal ends the process as below.
+pub static DEFERRED: AtomicI32 = AtomicI32::new(0);
+
+/// From now on the first SIGINT or SIGTERM only sets [`DEFERRED`] (SIGHUP still ends the
+/// process at once).
+pub fn defer() {
+    install();
+    DEFER.store(true, Ordering::SeqCst);
+}
 
 /// The lock every writer of a temporary folder holds.
 pub struct Guard(#[allow(dead_code)] MutexGuard<'static, Vec<PathBuf>>);
@@ -67,7 +80,15 @@ fn install() {
         std::thread::Builder::new()
             .name("fuzzytrack-signals".into())
             .spawn(move || {
-                if let Some(sig) = signals.forever().next() {
+                for sig in signals.forever() {
+                    if sig != SIGHUP
+                        && DEFER.load(Ordering::SeqCst)
+                        && DEFERRED
+                            .compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst)
+                            .is_ok()
+                    {
+                        continue;
+                    }
                     ENDING.store(true, Ordering::SeqCst);
                     let active = ACTIVE
                         .lock()

@@ -256,6 +256,28 @@ pub trait Hardware {
         applied.clear();
     }
 
+    /// Whether [`Hardware::read`] waits for the plant's next sample (a plant that owns the
+    /// clock, as over UDP): a real-time runner then does not sleep to deadlines of its own.
+    fn paces(&self) -> bool {
+        false
+    }
+
+    /// The controller missed `periods` periods (an overrun in real time): a plant in real time
+    /// went on under the last command meanwhile. The twin integrates them; a device needs
+    /// nothing (its DAC held the command). Does not allocate.
+    ///
+    /// # Errors
+    /// A [`HardwareError`] that ends the run.
+    fn skip(&mut self, periods: u64) -> Result<(), HardwareError> {
+        let _ = periods;
+        Ok(())
+    }
+
+    /// The last round trip to the plant the hardware measured [ns], if it measures one.
+    fn round_trip_ns(&self) -> Option<i64> {
+        None
+    }
+
     /// Leaves the plant at `safe` (one value per joint) and stops. Best effort: it cannot
     /// fail, and it is called however the run ended.
     fn deactivate(&mut self, safe: &[f64]);

@@ -100,6 +100,29 @@ impl<D: Dynamics> Twin<D> {
         &self.x
     }
 
+    /// One period from `t` under the held drive, in substeps, then the divergence check.
+    fn integrate_period(&mut self, t: f64) -> Result<(), HardwareError> {
+        let cfg = &self.config;
+        let dt = cfg.period;
+        let h = dt / cfg.substeps as f64;
+        let (plant, data, drive) = (&self.plant, &mut self.data, &self.drive);
+        for _ in 0..cfg.substeps {
+            let step = self
+                .integrator
+                .step(cfg.integrator, h, &mut self.x, &mut |x, dx| {
+                    plant.derivative(data, drive, x, dx)
+                });
+            if step.is_err() {
+                return Err(HardwareError::Diverged {
+                    time: t + dt,
+                    joint: 0,
+                    cause: DivergenceCause::SingularMassMatrix,
+                });
+            }
+        }
+        self.check(t + dt)
+    }
+
     /// Divergence check of the state at time `t`.
     fn check(&self, t: f64) -> Result<(), HardwareError> {
         let n = self.plant.dof();
@@ -213,23 +236,18 @@ impl<D: Dynamics> Hardware for Twin<D> {
         }
         self.drive.copy_from_slice(&applied.drive);
         self.k += 1;
-        let h = dt / cfg.substeps as f64;
-        let (plant, data, drive) = (&self.plant, &mut self.data, &self.drive);
-        for _ in 0..cfg.substeps {
-            let step = self
-                .integrator
-                .step(cfg.integrator, h, &mut self.x, &mut |x, dx| {
-                    plant.derivative(data, drive, x, dx)
-                });
-            if step.is_err() {
-                return Err(HardwareError::Diverged {
-                    time: t + dt,
-                    joint: 0,
-                    cause: DivergenceCause::SingularMassMatrix,
-                });
-            }
+        self.integrate_period(t).map(|()| Report::Now)
+    }
+
+    /// Integrates the missed periods under the drive held from the last write (the command a
+    /// real plant would have kept applying); no sensor is read.
+    fn skip(&mut self, periods: u64) -> Result<(), HardwareError> {
+        for _ in 0..periods {
+            let t = self.k as f64 * self.config.period;
+            self.k += 1;
+            self.integrate_period(t)?;
         }
-        self.check(t + dt).map(|()| Report::Now)
+        Ok(())
     }
 
     /// A simulated plant needs nothing to be left safe.

@@ -106,6 +106,17 @@ impl LogSink for NoLog {
     fn record(&mut self, _row: &Row<'_>) {}
 }
 
+/// What the first half of a period found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReadPhase {
+    /// A fresh sample: go on with [`ControlLoop::update`].
+    Fresh,
+    /// Nothing new this period; nothing to write.
+    Stale,
+    /// The run has ended (the hardware is deactivated, the log complete).
+    Ended(Outcome),
+}
+
 /// Why [`ControlLoop::start`] refused to run.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -237,6 +248,12 @@ impl ControlLoop {
         &self.sample
     }
 
+    /// Period index of the next sample expected.
+    #[must_use]
+    pub fn next_k(&self) -> u64 {
+        self.next_k
+    }
+
     /// Time of the next period expected [s].
     #[must_use]
     pub fn next_time(&self) -> f64 {
@@ -329,29 +346,59 @@ impl ControlLoop {
         H: Hardware + ?Sized,
         S: LogSink + ?Sized,
     {
-        let dt = self.period;
-        // 1. Read.
+        match self.read(hardware, sink) {
+            ReadPhase::Fresh => self.update(controller, hardware, sink),
+            ReadPhase::Stale => None,
+            ReadPhase::Ended(outcome) => Some(outcome),
+        }
+    }
+
+    /// The first half of a period, step 1: reads the sample (a real-time runner times the
+    /// two halves apart). Does not allocate.
+    pub fn read<H, S>(&mut self, hardware: &mut H, sink: &mut S) -> ReadPhase
+    where
+        H: Hardware + ?Sized,
+        S: LogSink + ?Sized,
+    {
         let reading = match hardware.read(&mut self.sample) {
             Ok(r) => r,
-            Err(e) => {
-                let t = self.next_time();
-                return Some(self.end(hardware, sink, outcome_of(e, t)));
-            }
+            Err(e) => return ReadPhase::Ended(self.fail(hardware, sink, e)),
         };
         if reading == Reading::Stale {
             let t = self.next_time();
             self.next_k += 1;
             if let Err(trip) = self.supervisor.stale(t) {
-                return Some(self.end(hardware, sink, tripped(trip)));
+                return ReadPhase::Ended(self.end(hardware, sink, tripped(trip)));
             }
             if self.next_k >= self.samples as u64 {
-                return Some(self.end(hardware, sink, Outcome::Completed));
+                return ReadPhase::Ended(self.end(hardware, sink, Outcome::Completed));
             }
-            return None;
+            return ReadPhase::Stale;
         }
+        self.emit_staged(sink);
+        if self.sample.k >= self.samples as u64 {
+            // Periods were skipped up to or past the end of the run.
+            return ReadPhase::Ended(self.end(hardware, sink, Outcome::Completed));
+        }
+        ReadPhase::Fresh
+    }
+
+    /// The second half of a period after a fresh [`read`](Self::read), steps 2-8: supervise,
+    /// compute, write, record. Does not allocate.
+    pub fn update<C, H, S>(
+        &mut self,
+        controller: &mut C,
+        hardware: &mut H,
+        sink: &mut S,
+    ) -> Option<Outcome>
+    where
+        C: Controller + ?Sized,
+        H: Hardware + ?Sized,
+        S: LogSink + ?Sized,
+    {
+        let dt = self.period;
         let k = self.sample.k;
         let t = k as f64 * dt;
-        self.emit_staged(sink);
         // 2. Sensors, position, velocity.
         if let Err(trip) = self
             .supervisor
@@ -405,6 +452,17 @@ impl ControlLoop {
             return Some(self.end(hardware, sink, Outcome::Completed));
         }
         None
+    }
+
+    /// Ends the run on a hardware error found in the current period (a runner's own call to
+    /// the hardware failed): latches it as the outcome. Does not allocate.
+    pub fn fail<H, S>(&mut self, hardware: &mut H, sink: &mut S, e: HardwareError) -> Outcome
+    where
+        H: Hardware + ?Sized,
+        S: LogSink + ?Sized,
+    {
+        let t = self.next_time();
+        self.end(hardware, sink, outcome_of(e, t))
     }
 
     /// Ends the run from outside (a signal, a deadline): completes the log, deactivates the

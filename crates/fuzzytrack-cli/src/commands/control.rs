@@ -1,0 +1,460 @@
+//! `fuzzytrack control`: one controller of a scenario in real time, against a rig.
+//!
+//! The same control loop as `run`, paced by the wall clock (`--rig twin`, a DAQ card) or by
+//! the plant's packets (`--rig udp://...`). Writes what `run` writes (results.json,
+//! results.csv, the time series in the same columns, scenario.toml, figures) and the timing:
+//! `timing.json` (cyclictest's terms) and `timing-histogram.csv` (1 µs bins).
+//!
+//! Exit codes: 0 completed; 1 ended early (diverged, tripped, a hardware fault); 2 bad input;
+//! 3 the rig or the real-time set-up could not be had (nothing ran); 128 + the signal when
+//! stopped by SIGINT (130) or SIGTERM (143), after the safe command was sent and the log and
+//! results were written.
+
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, anyhow};
+use clap::Args;
+use fuzzytrack::hardware::{Hardware, Twin};
+use fuzzytrack::runtime::{self, RtConfig, RtPolicy, RtReport, TimingStats};
+use fuzzytrack::scenario::Scenario;
+use fuzzytrack::sim::{ControlLoop, Log, Outcome};
+use serde::Serialize;
+
+use crate::output::{OutputDir, interrupt};
+use crate::report::{self, RunResult};
+use crate::{CliError, RunOptions, term};
+
+/// `fuzzytrack control`
+#[derive(Args)]
+pub struct ControlArgs {
+    /// Name of the controller in the scenario (case-insensitive), e.g. FLC.
+    #[arg(long, short)]
+    pub controller: String,
+    /// The rig: `twin` (the scenario's digital twin paced by the wall clock).
+    #[arg(long, default_value = "twin", value_name = "RIG")]
+    pub rig: String,
+    /// Length of the run [s] [default: the scenario's].
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// What to do when memory locking, SCHED_FIFO or the CPU affinity is refused.
+    #[arg(long, default_value = "warn", value_name = "enforce|warn|ignore")]
+    pub rt: String,
+    /// SCHED_FIFO priority of the control thread (1-99), or `none`.
+    #[arg(long, default_value = "80", value_name = "N|none")]
+    pub priority: String,
+    /// CPU to pin the control thread to, or `none` [default: the last CPU].
+    #[arg(long, value_name = "N|none")]
+    pub cpu: Option<String>,
+    #[command(flatten)]
+    pub run: RunOptions,
+}
+
+fn bad(message: String) -> CliError {
+    CliError::BadInput(anyhow!(message))
+}
+
+fn rt_config(a: &ControlArgs) -> Result<RtConfig, CliError> {
+    let policy: RtPolicy =
+        a.rt.parse()
+            .map_err(|e: String| bad(format!("--rt: {e}")))?;
+    let priority = match a.priority.as_str() {
+        "none" => None,
+        p => Some(
+            p.parse::<i32>()
+                .ok()
+                .filter(|p| (1..=99).contains(p))
+                .ok_or_else(|| bad(format!("--priority {p}: a number from 1 to 99, or none")))?,
+        ),
+    };
+    let cpu = match a.cpu.as_deref() {
+        None => runtime::setup::last_allowed_cpu(),
+        Some("none") => None,
+        Some(c) => Some(
+            c.parse::<usize>()
+                .map_err(|_| bad(format!("--cpu {c}: a CPU number, or none")))?,
+        ),
+    };
+    Ok(RtConfig {
+        policy,
+        priority,
+        cpu,
+        lock_memory: true,
+    })
+}
+
+/// The scenario with `--duration` applied.
+fn scenario(a: &ControlArgs) -> Result<Scenario, CliError> {
+    let mut s = super::scenario_for(&a.run)?;
+    if let Some(d) = a.duration {
+        if !(d.is_finite() && d >= s.sim.period) {
+            return Err(bad(format!(
+                "--duration {d}: must be at least one control period ({} s)",
+                s.sim.period
+            )));
+        }
+        s.sim.duration = d;
+    }
+    Ok(s)
+}
+
+/// The hardware named by `--rig`.
+fn hardware(rig: &str, s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliError> {
+    match rig {
+        "twin" => Ok(Box::new(
+            Twin::new(
+                s.robot.clone(),
+                s.rig.clone(),
+                s.initial.clone(),
+                s.sim.clone(),
+            )
+            .map_err(|e| bad(format!("{}: {e}", s.origin)))?,
+        )),
+        other => Err(bad(format!("--rig {other}: unknown rig (twin)"))),
+    }
+}
+
+/// What the control thread hands back.
+struct Ran {
+    outcome: Result<Outcome, String>,
+    stats: TimingStats,
+    setup: Result<RtReport, RtReport>,
+    wall_seconds: f64,
+}
+
+/// Runs `fuzzytrack control`.
+pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
+    let s = scenario(a)?;
+    let rt = rt_config(a)?;
+    let Some(named) = s.controller(&a.controller) else {
+        let names: Vec<&str> = s.controllers.iter().map(|c| c.name.as_str()).collect();
+        return Err(bad(format!(
+            "{}: no controller called {} (it has: {})",
+            s.origin,
+            a.controller,
+            names.join(", ")
+        )));
+    };
+    crate::budget::check_runs(&s, &[named], !a.run.no_files, a.run.max_memory.as_deref())?;
+    let dest = super::out_dir(&a.run, &format!("{}-{}-control", s.name, named.name));
+    let out = if a.run.no_files {
+        None
+    } else {
+        Some(OutputDir::create(&dest, a.run.force)?)
+    };
+    let mut hw = hardware(&a.rig, &s)?;
+    hw.configure()
+        .map_err(|e| CliError::Failed(anyhow!("{}: {e}", a.rig)))?;
+    let mut controller = named.build().expect("validated with the scenario");
+    let n = s.rig.dof();
+    let mut control = ControlLoop::new(
+        n,
+        s.trajectory.clone(),
+        s.sim.period,
+        s.sim.samples(),
+        s.safety.clone(),
+    )
+    .map_err(|e| bad(format!("{}: {e}", s.origin)))?;
+    let internals = controller.internal_names().len();
+    let (mut sink, drain) = runtime::ring(n, internals, 4096);
+    let done = Arc::new(AtomicBool::new(false));
+    let drainer = runtime::spawn_drain(
+        drain,
+        Log::with_capacity(n, s.sim.samples()),
+        Arc::clone(&done),
+        Duration::from_millis(5),
+    );
+    interrupt::defer();
+    term::note(&format!(
+        "fuzzytrack: {} on {} against {} in real time, {} s at {} ms (Ctrl-C sends the safe \
+         command and stops)",
+        named.name,
+        s.name,
+        hw.name(),
+        s.sim.duration,
+        s.sim.period * 1e3
+    ));
+    let period_ns = (s.sim.period * 1e9).round() as i64;
+    let ran = std::thread::scope(|scope| {
+        scope
+            .spawn(|| {
+                let setup = runtime::setup::apply(&rt);
+                let mut stats = TimingStats::new(period_ns);
+                if setup.is_err() {
+                    return Ran {
+                        outcome: Err("real-time set-up refused".into()),
+                        stats,
+                        setup,
+                        wall_seconds: 0.0,
+                    };
+                }
+                let start = Instant::now();
+                let outcome = runtime::run(
+                    &mut control,
+                    controller.as_mut(),
+                    hw.as_mut(),
+                    &mut sink,
+                    &mut stats,
+                    &interrupt::DEFERRED,
+                )
+                .map_err(|e| e.to_string());
+                runtime::setup::restore_normal_scheduling();
+                Ran {
+                    outcome,
+                    stats,
+                    setup,
+                    wall_seconds: start.elapsed().as_secs_f64(),
+                }
+            })
+            .join()
+            .expect("the control thread does not panic")
+    });
+    done.store(true, std::sync::atomic::Ordering::Release);
+    let (log, drain) = drainer.join().expect("the log thread does not panic");
+    report_setup(&ran.setup);
+    let outcome = match (ran.outcome, &ran.setup) {
+        (Ok(o), _) => o,
+        (Err(_), Err(refused)) => {
+            return Err(CliError::Unavailable(anyhow!(
+                "--rt enforce: {}",
+                refused
+                    .refused()
+                    .map(|i| format!(
+                        "{} ({}): {}",
+                        i.what,
+                        i.asked,
+                        i.result.clone().unwrap_err()
+                    ))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            )));
+        }
+        (Err(e), _) => return Err(CliError::Unavailable(anyhow!("{}: {e}", a.rig))),
+    };
+    let timing = timing_json(
+        &ran.stats,
+        &ran.setup,
+        drain.dropped(),
+        hw.name(),
+        hw.paces(),
+    );
+    summarise(&named.name, &outcome, &ran.stats, drain.dropped());
+    let metrics =
+        fuzzytrack::metrics::from_log(&log, s.sim.period, &s.command_limits(), &s.metrics);
+    let runs = vec![RunResult {
+        name: named.name.clone(),
+        outcome,
+        metrics,
+        log,
+        wall_seconds: ran.wall_seconds,
+    }];
+    let mut results =
+        serde_json::to_value(report::results(&s, a.run.ideal, &runs)).context("results")?;
+    results["rig"] = serde_json::json!({ "name": hw.name(), "truth": hw.has_truth() });
+    results["timing"] = serde_json::to_value(&timing).context("timing")?;
+    let json = serde_json::to_string_pretty(&results).context("cannot encode the results")?;
+    if let Some(out) = out {
+        super::compare::write_outputs(&out, &s, &runs, &json, true)?;
+        out.write(
+            "timing.json",
+            format!(
+                "{}\n",
+                serde_json::to_string_pretty(&timing).context("timing")?
+            )
+            .as_bytes(),
+        )?;
+        out.write("timing-histogram.csv", histogram_csv(&ran.stats).as_bytes())?;
+        let dest = out.commit()?;
+        term::note(&format!(
+            "fuzzytrack: results written to {}",
+            dest.display()
+        ));
+    }
+    if a.run.json {
+        term::print_stdout(&(json + "\n")).context("cannot write to stdout")?;
+    } else {
+        term::print_stdout(&report::table(&s, a.run.ideal, &runs))
+            .context("cannot write to stdout")?;
+    }
+    Ok(match outcome {
+        Outcome::Completed => ExitCode::SUCCESS,
+        Outcome::Stopped {
+            reason: fuzzytrack::sim::StopReason::Signal { signal },
+            ..
+        } => ExitCode::from(u8::try_from(128 + signal).unwrap_or(1)),
+        _ => ExitCode::from(1),
+    })
+}
+
+fn report_setup(setup: &Result<RtReport, RtReport>) {
+    let report = match setup {
+        Ok(r) | Err(r) => r,
+    };
+    for item in report.refused() {
+        term::note(&format!(
+            "{} could not set {} ({}): {}",
+            term::red("fuzzytrack: warning:"),
+            item.what,
+            item.asked,
+            item.result.clone().unwrap_err()
+        ));
+    }
+}
+
+fn summarise(name: &str, outcome: &Outcome, stats: &TimingStats, dropped: u64) {
+    let us = |x: Option<f64>| x.map_or_else(|| "-".to_owned(), |v| format!("{v:.0}"));
+    term::note(&format!(
+        "  {name:<10} {outcome}: {} cycles, {} overruns, {} missed periods; lateness [µs] \
+         median {} p99 {} max {}; compute [µs] p99 {} max {}{}",
+        stats.cycles,
+        stats.overruns,
+        stats.missed_periods,
+        us(stats.lateness.quantile_us(0.5)),
+        us(stats.lateness.quantile_us(0.99)),
+        us(stats.lateness.max_us()),
+        us(stats.compute.quantile_us(0.99)),
+        us(stats.compute.max_us()),
+        if dropped > 0 {
+            format!("; {dropped} log rows dropped (the log thread fell behind)")
+        } else {
+            String::new()
+        }
+    ));
+}
+
+/// `timing.json`.
+#[derive(Serialize)]
+struct Timing {
+    /// `clock` (our deadlines) or `plant` (the plant's packets).
+    pacing: &'static str,
+    rig: String,
+    clock: &'static str,
+    period_us: f64,
+    cycles: u64,
+    overruns: u64,
+    missed_periods: u64,
+    /// The first 1000 overrunning cycles (0-based).
+    overrun_cycles: Vec<u64>,
+    log_rows_dropped: u64,
+    /// Wake-up lateness after each deadline [µs] (clock-paced runs).
+    lateness_us: Summary,
+    /// From wake-up (or the sample's arrival) to the command written [µs].
+    compute_us: Summary,
+    /// |interval between samples - period| [µs] (plant-paced runs).
+    arrival_jitter_us: Summary,
+    /// Round trip to the plant as measured by the hardware [µs].
+    round_trip_us: Summary,
+    /// mlockall, SCHED_FIFO, affinity: "ok" or why not.
+    setup: Vec<SetupItem>,
+}
+
+#[derive(Serialize)]
+struct SetupItem {
+    what: &'static str,
+    asked: String,
+    result: String,
+}
+
+#[derive(Serialize)]
+struct Summary {
+    samples: u64,
+    min: Option<f64>,
+    median: Option<f64>,
+    p99: Option<f64>,
+    p999: Option<f64>,
+    max: Option<f64>,
+    mean: Option<f64>,
+    /// Values beyond the histogram's last bin (10 ms).
+    overflow: u64,
+}
+
+fn summary(h: &runtime::Histogram) -> Summary {
+    Summary {
+        samples: h.count(),
+        min: h.min_us(),
+        median: h.quantile_us(0.5),
+        p99: h.quantile_us(0.99),
+        p999: h.quantile_us(0.999),
+        max: h.max_us(),
+        mean: h.mean_us(),
+        overflow: h.overflow(),
+    }
+}
+
+fn timing_json(
+    stats: &TimingStats,
+    setup: &Result<RtReport, RtReport>,
+    dropped: u64,
+    rig: &str,
+    plant_paced: bool,
+) -> Timing {
+    let report = match setup {
+        Ok(r) | Err(r) => r,
+    };
+    Timing {
+        pacing: if plant_paced { "plant" } else { "clock" },
+        rig: rig.to_owned(),
+        clock: "CLOCK_MONOTONIC",
+        period_us: stats.period_ns as f64 / 1e3,
+        cycles: stats.cycles,
+        overruns: stats.overruns,
+        missed_periods: stats.missed_periods,
+        overrun_cycles: stats.overrun_cycles.clone(),
+        log_rows_dropped: dropped,
+        lateness_us: summary(&stats.lateness),
+        compute_us: summary(&stats.compute),
+        arrival_jitter_us: summary(&stats.arrival_jitter),
+        round_trip_us: summary(&stats.round_trip),
+        setup: report
+            .items
+            .iter()
+            .map(|i| SetupItem {
+                what: i.what,
+                asked: i.asked.clone(),
+                result: match &i.result {
+                    Ok(()) => "ok".into(),
+                    Err(e) => e.clone(),
+                },
+            })
+            .collect(),
+    }
+}
+
+/// `timing-histogram.csv`: cyclictest's `-h` layout, one line per 1 µs bin up to the largest
+/// bin used.
+fn histogram_csv(stats: &TimingStats) -> String {
+    use std::fmt::Write as _;
+    let hs = [
+        &stats.lateness,
+        &stats.compute,
+        &stats.arrival_jitter,
+        &stats.round_trip,
+    ];
+    let last = hs
+        .iter()
+        .filter_map(|h| h.bins().iter().rposition(|&c| c > 0))
+        .max()
+        .unwrap_or(0);
+    let mut s = String::from("us,lateness,compute,arrival_jitter,round_trip\n");
+    for i in 0..=last {
+        let _ = writeln!(
+            s,
+            "{i},{},{},{},{}",
+            hs[0].bins()[i],
+            hs[1].bins()[i],
+            hs[2].bins()[i],
+            hs[3].bins()[i]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "overflow,{},{},{},{}",
+        hs[0].overflow(),
+        hs[1].overflow(),
+        hs[2].overflow(),
+        hs[3].overflow()
+    );
+    s
+}

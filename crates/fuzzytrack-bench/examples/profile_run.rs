@@ -1,15 +1,19 @@
 //! Runs one controller of the paper's experiment many times, for profilers
 //! (`valgrind --tool=callgrind target/release/examples/profile_run FLC twin 20 [SUBSTEPS]`).
+//! The plant is `twin`, `ideal` (every rig imperfection off) or `textbook` (the C++ reference's
+//! set-up, `scenarios/textbook.toml`).
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let name = args.get(1).map_or("FLC", String::as_str);
     let plant = args.get(2).map_or("twin", String::as_str);
     let reps: usize = args.get(3).and_then(|s| s.parse().ok()).unwrap_or(20);
-    let mut scenario = fuzzytrack::scenario::Scenario::paper();
-    if plant == "ideal" {
-        scenario = scenario.idealised();
-    }
+    let mut scenario = match plant {
+        "twin" => fuzzytrack::scenario::Scenario::paper(),
+        "ideal" => fuzzytrack::scenario::Scenario::paper().idealised(),
+        "textbook" => fuzzytrack_bench::textbook::scenario(),
+        other => panic!("unknown plant {other}: twin, ideal or textbook"),
+    };
     if let Some(sub) = args.get(4).and_then(|s| s.parse().ok()) {
         scenario.sim.substeps = sub;
     }

@@ -65,10 +65,9 @@ fn main() {
             }
         }
         "cpp_textbook" => {
-            let p = fuzzytrack_bench::textbook::cpp_parameters(
-                &fuzzytrack_bench::textbook::scenario(),
-            )
-            .unwrap();
+            let p =
+                fuzzytrack_bench::textbook::cpp_parameters(&fuzzytrack_bench::textbook::scenario())
+                    .unwrap();
             let mut log = vec![0.0; cpp::LOG_WIDTH * p.samples];
             for _ in 0..count {
                 black_box(cpp::textbook_flc(black_box(&p), Some(&mut log)));

@@ -22,7 +22,10 @@ use super::{Applied, Hardware, HardwareError, Reading, Report, Sample};
 use crate::error::{ParamError, check};
 use crate::model::Dynamics;
 use crate::rig::{ActuatorParams, DifferentiatorState, RigParams};
-use crate::sim::{DivergenceCause, InitialState, IntegratorWorkspace, Plant, PlantData, SimConfig};
+use crate::sim::integrator::rk4_step;
+use crate::sim::{
+    DivergenceCause, InitialState, Integrator, IntegratorWorkspace, Plant, PlantData, SimConfig,
+};
 
 /// The digital twin of the robot on its rig.
 #[derive(Debug, Clone)]
@@ -105,6 +108,25 @@ impl<D: Dynamics> Twin<D> {
         let cfg = &self.config;
         let dt = cfg.period;
         let h = dt / cfg.substeps as f64;
+        if let (Some(fast), Integrator::Rk4) = (self.plant.two_link(), cfg.integrator) {
+            // The paper's arm on a rig without current or rotor states: the same steps on a
+            // fixed-size state (the same bits, see `TwoLink`).
+            let drive = [self.drive[0], self.drive[1]];
+            let mut x = [self.x[0], self.x[1], self.x[2], self.x[3]];
+            for _ in 0..cfg.substeps {
+                let step = rk4_step(h, &mut x, |x, dx| fast.derivative(&drive, x, dx));
+                if step.is_err() {
+                    self.x.copy_from_slice(&x);
+                    return Err(HardwareError::Diverged {
+                        time: t + dt,
+                        joint: 0,
+                        cause: DivergenceCause::SingularMassMatrix,
+                    });
+                }
+            }
+            self.x.copy_from_slice(&x);
+            return self.check(t + dt);
+        }
         let (plant, data, drive) = (&self.plant, &mut self.data, &self.drive);
         for _ in 0..cfg.substeps {
             let step = self

@@ -65,6 +65,12 @@ pub trait Dynamics: Clone + Send + Sync + std::fmt::Debug {
     /// Number of joints.
     fn dof(&self) -> usize;
 
+    /// The closed-form two-link arm, if this model is one (the simulation then takes a
+    /// fixed-size fast path). `None` by default.
+    fn as_planar2(&self) -> Option<&Planar2> {
+        None
+    }
+
     /// Creates the workspace. Allocates; call once.
     fn make_data(&self) -> Self::Data;
 

@@ -174,11 +174,26 @@ impl Planar2 {
     }
 }
 
+impl Planar2 {
+    /// `((M11, M12, M22), (b1, b2))` at `(q, qd)`: [`Dynamics::mass_matrix_and_bias`] without
+    /// the matrix, for the simulation's two-joint fast path. Does not allocate.
+    #[inline]
+    #[must_use]
+    pub fn mass_and_bias(&self, q: &[f64], qd: &[f64]) -> ((f64, f64, f64), (f64, f64)) {
+        let (s2, c2) = q[1].sin_cos();
+        (self.mass_entries(c2), self.bias_entries(q, qd, s2))
+    }
+}
+
 impl Dynamics for Planar2 {
     type Data = ();
 
     fn dof(&self) -> usize {
         2
+    }
+
+    fn as_planar2(&self) -> Option<&Planar2> {
+        Some(self)
     }
 
     fn make_data(&self) -> Self::Data {}
@@ -225,13 +240,11 @@ impl Dynamics for Planar2 {
         mass: &mut DMatrix<f64>,
         bias: &mut [f64],
     ) {
-        let (s2, c2) = q[1].sin_cos();
-        let (m11, m12, m22) = self.mass_entries(c2);
+        let ((m11, m12, m22), (b1, b2)) = self.mass_and_bias(q, qd);
         mass[(0, 0)] = m11;
         mass[(0, 1)] = m12;
         mass[(1, 0)] = m12;
         mass[(1, 1)] = m22;
-        let (b1, b2) = self.bias_entries(q, qd, s2);
         bias[0] = b1;
         bias[1] = b2;
     }

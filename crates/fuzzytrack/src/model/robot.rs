@@ -70,6 +70,13 @@ impl Dynamics for Robot {
         }
     }
 
+    fn as_planar2(&self) -> Option<&Planar2> {
+        match self {
+            Self::Planar2(m) => Some(m),
+            Self::Chain(_) => None,
+        }
+    }
+
     fn make_data(&self) -> RobotData {
         match self {
             Self::Planar2(m) => {

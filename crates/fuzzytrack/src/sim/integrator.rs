@@ -108,6 +108,31 @@ impl IntegratorWorkspace {
     }
 }
 
+/// One classic RK4 step of length `h` on a fixed-size state: the arithmetic of
+/// [`IntegratorWorkspace::step`] with [`Integrator::Rk4`], operation for operation (the same
+/// bits), on arrays the compiler keeps in registers. Does not allocate.
+///
+/// # Errors
+/// The first error `f` returns; `x` is then left unchanged.
+#[inline]
+pub fn rk4_step<const N: usize, E>(
+    h: f64,
+    x: &mut [f64; N],
+    mut f: impl FnMut(&[f64; N], &mut [f64; N]) -> Result<(), E>,
+) -> Result<(), E> {
+    let axpy = |a: f64, k: &[f64; N]| std::array::from_fn(|i| x[i] + a * k[i]);
+    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    f(x, &mut k1)?;
+    f(&axpy(0.5 * h, &k1), &mut k2)?;
+    f(&axpy(0.5 * h, &k2), &mut k3)?;
+    f(&axpy(h, &k3), &mut k4)?;
+    let h6 = h / 6.0;
+    for i in 0..N {
+        x[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+    Ok(())
+}
+
 /// `out = x + a k`.
 #[inline]
 fn axpy(out: &mut [f64], x: &[f64], a: f64, k: &[f64]) {

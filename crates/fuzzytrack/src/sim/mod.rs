@@ -31,7 +31,7 @@ pub use control_loop::{ControlLoop, LogSink, NoLog, ReadPhase, Row, StartError};
 pub use integrator::{Integrator, IntegratorWorkspace};
 pub use log::{Channel, Log};
 pub use outcome::{DivergenceCause, Outcome, StopReason};
-pub use plant::{Plant, PlantData, StateLayout};
+pub use plant::{Plant, PlantData, StateLayout, TwoLink};
 
 use crate::control::Controller;
 use crate::error::{ParamError, check};

@@ -24,8 +24,8 @@
 
 use nalgebra::DMatrix;
 
-use crate::model::{Dynamics, DynamicsError, cholesky_in_place, cholesky_solve_in_place};
-use crate::rig::{ActuatorParams, JointRigParams, RigParams};
+use crate::model::{Dynamics, DynamicsError, Planar2, cholesky_in_place, cholesky_solve_in_place};
+use crate::rig::{ActuatorParams, FrictionParams, JointRigParams, RigParams};
 
 /// Offsets of the state blocks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -69,6 +69,56 @@ impl StateLayout {
     }
 }
 
+/// The fast path of [`Plant::derivative`] for the common case of the paper's rig: the
+/// closed-form two-link arm, each joint a torque drive or a DC motor with quasi-static current
+/// behind a rigid gear, smooth or no friction. The state is `[q1, q2, qd1, qd2]` in a fixed-size
+/// array, and the arithmetic is that of the general path, operation for operation, so the
+/// results are the same to the bit (`tests/sim_fast_path.rs`).
+#[derive(Debug, Clone)]
+pub struct TwoLink {
+    arm: Planar2,
+    /// Per joint, `tau = k_v v - k_w qd` for a DC motor, `None` for a torque drive (`tau = v`).
+    motor: [Option<(f64, f64)>; 2],
+    armature: [f64; 2],
+    friction: [Option<FrictionParams>; 2],
+}
+
+impl TwoLink {
+    /// `dx = f(x)` under the held drive outputs `drive`, as [`Plant::derivative`]. Does not
+    /// allocate.
+    ///
+    /// # Errors
+    /// [`DynamicsError`] when the mass matrix is not positive definite (non-finite state).
+    #[inline]
+    pub fn derivative(
+        &self,
+        drive: &[f64; 2],
+        x: &[f64; 4],
+        dx: &mut [f64; 4],
+    ) -> Result<(), DynamicsError> {
+        let (q, qd) = (&x[..2], &x[2..]);
+        let mut rhs = [0.0; 2];
+        for i in 0..2 {
+            rhs[i] = match self.motor[i] {
+                Some((k_v, k_w)) => k_v * drive[i] - k_w * qd[i],
+                None => drive[i],
+            };
+        }
+        let ((m11, m12, m22), (b1, b2)) = self.arm.mass_and_bias(q, qd);
+        let bias = [b1, b2];
+        let (a11, a22) = (m11 + self.armature[0], m22 + self.armature[1]);
+        for i in 0..2 {
+            rhs[i] -= bias[i];
+            if let Some(f) = &self.friction[i] {
+                rhs[i] -= f.torque(qd[i]);
+            }
+        }
+        let [b1, b2] = solve_2x2(a11, m12, a22, rhs)?;
+        *dx = [qd[0], qd[1], b1, b2];
+        Ok(())
+    }
+}
+
 /// The true robot and the rig's hardware. Immutable.
 #[derive(Debug, Clone)]
 pub struct Plant<D: Dynamics> {
@@ -82,6 +132,8 @@ pub struct Plant<D: Dynamics> {
     static_motor: Vec<Option<(f64, f64)>>,
     /// Per joint, whether there is any friction.
     friction: Vec<bool>,
+    /// The fixed-size fast path, where it applies.
+    two_link: Option<TwoLink>,
 }
 
 /// Workspace of [`Plant::derivative`].
@@ -111,12 +163,12 @@ impl<D: Dynamics> Plant<D> {
             ));
         }
         let layout = StateLayout::new(&rig);
-        let armature = rig.joints.iter().map(|j| j.actuator.armature()).collect();
+        let armature: Vec<f64> = rig.joints.iter().map(|j| j.actuator.armature()).collect();
         let stick_slip = rig
             .joints
             .iter()
             .any(|j| j.friction.model == crate::rig::FrictionModel::StickSlip);
-        let static_motor = rig
+        let static_motor: Vec<Option<(f64, f64)>> = rig
             .joints
             .iter()
             .map(|j| match &j.actuator {
@@ -129,7 +181,24 @@ impl<D: Dynamics> Plant<D> {
                 _ => None,
             })
             .collect();
-        let friction = rig.joints.iter().map(|j| !j.friction.is_none()).collect();
+        let friction: Vec<bool> = rig.joints.iter().map(|j| !j.friction.is_none()).collect();
+        let two_link = robot
+            .as_planar2()
+            .filter(|_| layout.len == 4 && !stick_slip)
+            .and_then(|arm| {
+                let motor = |i: usize| match (&rig.joints[i].actuator, static_motor[i]) {
+                    (ActuatorParams::Torque(_), _) => Some(None),
+                    (ActuatorParams::DcMotor { .. }, Some(k)) => Some(Some(k)),
+                    (ActuatorParams::DcMotor { .. }, None) => None,
+                };
+                let friction = |i: usize| friction[i].then_some(rig.joints[i].friction);
+                Some(TwoLink {
+                    arm: *arm,
+                    motor: [motor(0)?, motor(1)?],
+                    armature: [armature[0], armature[1]],
+                    friction: [friction(0), friction(1)],
+                })
+            });
         Ok(Self {
             robot,
             rig,
@@ -138,7 +207,14 @@ impl<D: Dynamics> Plant<D> {
             stick_slip,
             static_motor,
             friction,
+            two_link,
         })
+    }
+
+    /// The fixed-size fast path of [`Plant::derivative`], if this plant is the closed-form
+    /// two-link arm on a rig without current or rotor states and without stick-slip friction.
+    pub fn two_link(&self) -> Option<&TwoLink> {
+        self.two_link.as_ref()
     }
 
     /// The true robot.
@@ -405,20 +481,24 @@ impl<D: Dynamics> Plant<D> {
 #[inline]
 fn solve_spd(a: &mut DMatrix<f64>, b: &mut [f64]) -> Result<(), DynamicsError> {
     if a.nrows() == 2 {
-        let (a11, a12, a22) = (a[(0, 0)], a[(0, 1)], a[(1, 1)]);
-        let det = a11 * a22 - a12 * a12;
-        if !(a11 > 0.0 && det > 0.0) {
-            return Err(DynamicsError::NotPositiveDefinite {
-                pivot: usize::from(a11 > 0.0),
-                value: if a11 > 0.0 { det } else { a11 },
-            });
-        }
-        let (b1, b2) = (b[0], b[1]);
-        b[0] = (a22 * b1 - a12 * b2) / det;
-        b[1] = (a11 * b2 - a12 * b1) / det;
+        let x = solve_2x2(a[(0, 0)], a[(0, 1)], a[(1, 1)], [b[0], b[1]])?;
+        b[..2].copy_from_slice(&x);
         return Ok(());
     }
     cholesky_in_place(a)?;
     cholesky_solve_in_place(a, b);
     Ok(())
+}
+
+/// Solves `[[a11, a12], [a12, a22]] x = b` for a positive-definite matrix, by Cramer's rule.
+#[inline]
+fn solve_2x2(a11: f64, a12: f64, a22: f64, [b1, b2]: [f64; 2]) -> Result<[f64; 2], DynamicsError> {
+    let det = a11 * a22 - a12 * a12;
+    if !(a11 > 0.0 && det > 0.0) {
+        return Err(DynamicsError::NotPositiveDefinite {
+            pivot: usize::from(a11 > 0.0),
+            value: if a11 > 0.0 { det } else { a11 },
+        });
+    }
+    Ok([(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det])
 }

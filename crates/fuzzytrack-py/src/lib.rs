@@ -12,8 +12,8 @@
 //! - [`errors`]: the exception classes, all subclasses of `fuzzytrack.Error`, itself a
 //!   `ValueError`.
 //!
-//! Long computations release the GIL; runs and studies check for Ctrl-C between controllers
-//! and between trials.
+//! Long computations release the GIL; runs, comparisons and studies stop on Ctrl-C within
+//! a few milliseconds of computing ([`interrupt`]).
 
 use pyo3::prelude::*;
 
@@ -21,6 +21,7 @@ mod arrays;
 mod controller;
 mod errors;
 mod fis;
+mod interrupt;
 mod robot;
 mod scenario;
 mod study;

@@ -14,6 +14,7 @@ use pyo3::types::{PyDict, PyList};
 
 use crate::controller::PyController;
 use crate::errors;
+use crate::interrupt::interruptible;
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyScenario>()?;
@@ -158,7 +159,8 @@ impl PyScenario {
     }
 
     /// Runs one controller: a name of this scenario's (``None`` when it has only one) or any
-    /// ``Controller`` for its joints. Returns a ``RunResult``. Releases the GIL.
+    /// ``Controller`` for its joints. Returns a ``RunResult``. Releases the GIL; Ctrl-C stops
+    /// the run within a few milliseconds of computing and raises ``KeyboardInterrupt``.
     #[pyo3(signature = (controller = None))]
     fn run(&self, py: Python<'_>, controller: Option<&Bound<'_, PyAny>>) -> PyResult<PyRunResult> {
         let s = &self.scenario;
@@ -174,20 +176,20 @@ impl PyScenario {
                     )));
                 }
                 let name = c.name().to_owned();
-                py.detach(|| {
+                interruptible(py, |cancel| {
                     let mut inner = c.lock();
-                    report::run_controller(s, &name, inner.as_mut())
-                })
+                    report::run_controller_until(s, &name, inner.as_mut(), cancel)
+                })?
             }
             Some(c) => {
                 let name: String = c.extract().map_err(|_| {
                     errors::scenario("controller: expected a controller name or a Controller")
                 })?;
                 let named = s.find_controller(&name).map_err(errors::scenario)?;
-                py.detach(|| report::run_one(s, named))
+                interruptible(py, |cancel| report::run_one_until(s, named, cancel))?
             }
             None => match s.controllers.as_slice() {
-                [only] => py.detach(|| report::run_one(s, only)),
+                [only] => interruptible(py, |cancel| report::run_one_until(s, only, cancel))?,
                 _ => {
                     return Err(errors::scenario(format!(
                         "{}: name the controller to run (it has: {})",
@@ -201,20 +203,13 @@ impl PyScenario {
     }
 
     /// Runs every controller, in file order, as ``fuzzytrack compare``; returns a
-    /// ``Comparison`` whose ``to_dict()`` is the CLI's ``results.json``. Releases the GIL and
-    /// checks for Ctrl-C between groups of controllers run in parallel.
+    /// ``Comparison`` whose ``to_dict()`` is the CLI's ``results.json``. Releases the GIL;
+    /// Ctrl-C stops the runs in flight and raises ``KeyboardInterrupt``.
     fn compare(&self, py: Python<'_>) -> PyResult<PyComparison> {
         let s = &self.scenario;
-        // In parallel as the CLI does, a machine's worth of controllers at a time, with a
-        // check for Ctrl-C between.
-        let threads = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
-        let mut runs = Vec::with_capacity(s.controllers.len());
-        for chunk in s.controllers.chunks(threads) {
-            py.check_signals()?;
-            let named: Vec<&fuzzytrack::scenario::NamedController> = chunk.iter().collect();
-            runs.extend(py.detach(|| report::run_all(s, &named)));
-        }
-        py.check_signals()?;
+        // In parallel as the CLI does.
+        let named: Vec<&fuzzytrack::scenario::NamedController> = s.controllers.iter().collect();
+        let runs = interruptible(py, |cancel| report::run_all_until(s, &named, cancel))?;
         let json = serde_json::to_string(&report::results(s, self.ideal, &runs))
             .map_err(errors::scenario)?;
         let info = Arc::new(Info::new(s, self.ideal));

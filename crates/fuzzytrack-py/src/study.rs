@@ -12,6 +12,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 
 use crate::errors;
+use crate::interrupt::interruptible;
 use crate::scenario::{PyScenario, json_to_py};
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -97,8 +98,9 @@ impl PyStudy {
 
     /// Runs every trial on ``jobs`` threads (default: ``SLURM_CPUS_PER_TASK``, else every
     /// core). ``progress(done, total)`` is called after each trial (a tqdm bar's ``update``
-    /// fits: ``progress=lambda d, t: bar.update(1)``). The GIL is released while trials run;
-    /// Ctrl-C stops the study cleanly after the trials in flight (``KeyboardInterrupt``).
+    /// fits: ``progress=lambda d, t: bar.update(1)``), on a worker thread. The GIL is
+    /// released while trials run; Ctrl-C stops the trials in flight within a few
+    /// milliseconds of computing and raises ``KeyboardInterrupt`` (nothing is returned).
     /// Results are the same as ``fuzzytrack sweep``'s for any thread count.
     #[pyo3(signature = (jobs = None, progress = None))]
     fn run(
@@ -112,23 +114,20 @@ impl PyStudy {
         let trials = study.shard_trials(Shard::ALL);
         let threads = study_run::default_threads(jobs);
         let total = trials.len();
-        let outcome = py.detach(|| {
+        let outcome = interruptible(py, |cancel| {
             study_run::validate(study, &trials, threads)
                 .map_err(study_run::ExecuteError::<PyErr>::Study)?;
             let mut rows: BTreeMap<usize, String> = BTreeMap::new();
-            let r = study_run::execute(study, &trials, threads, |t| {
+            let r = study_run::execute_until(study, &trials, threads, cancel, |t| {
                 rows.insert(t.draws.trial, results::rows(study, &t));
                 let done = rows.len();
-                Python::attach(|py| {
-                    py.check_signals()?;
-                    if let Some(cb) = &progress {
-                        cb.call1(py, (done, total))?;
-                    }
-                    Ok::<(), PyErr>(())
-                })
+                match &progress {
+                    Some(cb) => Python::attach(|py| cb.call1(py, (done, total)).map(drop)),
+                    None => Ok(()),
+                }
             });
             r.map(|()| rows)
-        });
+        })?;
         let rows = match outcome {
             Ok(rows) => rows,
             Err(study_run::ExecuteError::Sink(e)) => return Err(e),

@@ -1,11 +1,7 @@
 """Study: the same rows and statistics as fuzzytrack sweep, progress, arrays, a saved folder
-read back, and Ctrl-C."""
+read back (Ctrl-C: test_interrupt.py)."""
 
 import json
-import os
-import signal
-import threading
-import time
 
 import numpy as np
 import pytest
@@ -62,18 +58,6 @@ def test_load_study_reads_a_sweep_folder(swept, result, tmp_path):
     assert again.summary() == res.summary()
     with pytest.raises(ft.StudyError, match="already exists"):
         res.save(tmp_path / "saved")
-
-
-def test_ctrl_c_stops_a_study_cleanly():
-    st = ft.Study("robustness", trials=400)
-    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
-    start = time.monotonic()
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        st.run(jobs=1)
-    elapsed = time.monotonic() - start
-    timer.cancel()
-    assert elapsed < 10.0  # 400 trials take far longer: it stopped early
 
 
 def test_errors():

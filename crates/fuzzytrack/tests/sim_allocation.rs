@@ -97,3 +97,29 @@ fn supervised_runs_allocate_nothing_even_when_they_trip() {
         second_runs_allocate_nothing(&scenario, sim, trips);
     }
 }
+
+#[test]
+fn cancellable_runs_allocate_nothing_whether_cancelled_or_not() {
+    use std::sync::atomic::AtomicBool;
+    let scenario = Scenario::paper();
+    let mut sim = scenario.simulation();
+    let mut controllers = scenario.build_controllers();
+    for c in &mut controllers {
+        sim.run(c.as_mut()).unwrap();
+    }
+    for cancelled in [false, true] {
+        let flag = AtomicBool::new(cancelled);
+        for c in &mut controllers {
+            let before = allocations();
+            let outcome = sim.run_until(c.as_mut(), &flag).unwrap();
+            let after = allocations();
+            assert_eq!(after - before, 0, "{} ({outcome}) allocated", c.name());
+            assert_eq!(
+                outcome.is_completed(),
+                !cancelled,
+                "{}: {outcome}",
+                c.name()
+            );
+        }
+    }
+}

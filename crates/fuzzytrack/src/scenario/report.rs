@@ -3,6 +3,7 @@
 //! ([`Results`], built by [`results`]). One implementation, shared by the command line and the
 //! Python package, so that both report the same numbers under the same keys.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::Serialize;
@@ -32,31 +33,66 @@ pub struct RunResult {
 /// the machine's parallelism at a time), in the order given.
 #[must_use]
 pub fn run_all(scenario: &Scenario, controllers: &[&NamedController]) -> Vec<RunResult> {
+    run_all_with(scenario, controllers, None)
+}
+
+/// [`run_all`], cancelled when `cancel` is set: runs in flight end as
+/// [`Outcome::Stopped`] (see [`Simulation::run_until`](crate::sim::Simulation::run_until)),
+/// runs not yet started are not returned. The results of runs that were not cancelled are
+/// those of [`run_all`], to the bit.
+#[must_use]
+pub fn run_all_until(
+    scenario: &Scenario,
+    controllers: &[&NamedController],
+    cancel: &AtomicBool,
+) -> Vec<RunResult> {
+    run_all_with(scenario, controllers, Some(cancel))
+}
+
+fn run_all_with(
+    scenario: &Scenario,
+    controllers: &[&NamedController],
+    cancel: Option<&AtomicBool>,
+) -> Vec<RunResult> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let mut results: Vec<Option<RunResult>> = (0..controllers.len()).map(|_| None).collect();
     for chunk_start in (0..controllers.len()).step_by(threads.max(1)) {
+        if cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            break;
+        }
         let chunk = &controllers[chunk_start..(chunk_start + threads).min(controllers.len())];
         std::thread::scope(|s| {
             let handles: Vec<_> = chunk
                 .iter()
-                .map(|c| s.spawn(move || run_one(scenario, c)))
+                .map(|c| s.spawn(move || run_one_with(scenario, c, cancel)))
                 .collect();
             for (i, h) in handles.into_iter().enumerate() {
                 results[chunk_start + i] = Some(h.join().expect("a simulation thread panicked"));
             }
         });
     }
-    results
-        .into_iter()
-        .map(|r| r.expect("every run finished"))
-        .collect()
+    results.into_iter().flatten().collect()
 }
 
 /// Runs one controller of `scenario`.
 #[must_use]
 pub fn run_one(scenario: &Scenario, c: &NamedController) -> RunResult {
+    run_one_with(scenario, c, None)
+}
+
+/// [`run_one`], cancelled when `cancel` is set (the outcome is then [`Outcome::Stopped`]).
+#[must_use]
+pub fn run_one_until(scenario: &Scenario, c: &NamedController, cancel: &AtomicBool) -> RunResult {
+    run_one_with(scenario, c, Some(cancel))
+}
+
+fn run_one_with(
+    scenario: &Scenario,
+    c: &NamedController,
+    cancel: Option<&AtomicBool>,
+) -> RunResult {
     let mut controller = c.build().expect("validated with the scenario");
-    run_controller(scenario, &c.name, controller.as_mut())
+    run_controller_with(scenario, &c.name, controller.as_mut(), cancel)
 }
 
 /// Runs `controller` (any controller for the scenario's joints, e.g. one built outside it) in
@@ -69,11 +105,36 @@ pub fn run_controller(
     name: &str,
     controller: &mut dyn Controller,
 ) -> RunResult {
+    run_controller_with(scenario, name, controller, None)
+}
+
+/// [`run_controller`], cancelled when `cancel` is set (the outcome is then
+/// [`Outcome::Stopped`]).
+///
+/// # Panics
+/// As [`run_controller`].
+pub fn run_controller_until(
+    scenario: &Scenario,
+    name: &str,
+    controller: &mut dyn Controller,
+    cancel: &AtomicBool,
+) -> RunResult {
+    run_controller_with(scenario, name, controller, Some(cancel))
+}
+
+fn run_controller_with(
+    scenario: &Scenario,
+    name: &str,
+    controller: &mut dyn Controller,
+    cancel: Option<&AtomicBool>,
+) -> RunResult {
     let mut sim = scenario.simulation();
     let start = Instant::now();
-    let outcome = sim
-        .run(controller)
-        .expect("controllers are built for the scenario's robot");
+    let outcome = match cancel {
+        None => sim.run(controller),
+        Some(cancel) => sim.run_until(controller, cancel),
+    }
+    .expect("controllers are built for the scenario's robot");
     let wall_seconds = start.elapsed().as_secs_f64();
     let metrics = metrics::from_log(
         sim.log(),

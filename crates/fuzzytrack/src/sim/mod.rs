@@ -33,6 +33,8 @@ pub use log::{Channel, Log};
 pub use outcome::{DivergenceCause, Outcome, StopReason};
 pub use plant::{Plant, PlantData, StateLayout, TwoLink};
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use crate::control::Controller;
 use crate::error::{ParamError, check};
 use crate::hardware::Twin;
@@ -253,18 +255,59 @@ impl<D: Dynamics> Simulation<D> {
         &mut self,
         controller: &mut C,
     ) -> Result<Outcome, DofMismatch> {
-        match self.control.run(controller, &mut self.twin, &mut self.log) {
-            Ok(outcome) => Ok(outcome),
-            Err(StartError::DofMismatch {
-                name,
-                controller,
-                dof,
-            }) => Err(DofMismatch {
-                name,
-                controller,
-                plant: dof,
-            }),
-            Err(e) => unreachable!("the twin matches the loop and always activates: {e}"),
+        self.control
+            .run(controller, &mut self.twin, &mut self.log)
+            .map_err(dof_mismatch)
+    }
+
+    /// [`run`](Self::run), stopped early when `cancel` is set: the flag is read every
+    /// [`CANCEL_POLL_PERIODS`] periods, and a run that sees it set ends as
+    /// [`Outcome::Stopped`] ([`StopReason::Cancelled`]) with the log up to that period. Set
+    /// it from another thread (a Ctrl-C handler, a watcher, a deadline). Until then the run is
+    /// the same, to the bit, as [`run`](Self::run); it does not allocate either.
+    ///
+    /// # Errors
+    /// [`DofMismatch`], as [`run`](Self::run).
+    pub fn run_until<C: Controller + ?Sized>(
+        &mut self,
+        controller: &mut C,
+        cancel: &AtomicBool,
+    ) -> Result<Outcome, DofMismatch> {
+        let (control, twin, log) = (&mut self.control, &mut self.twin, &mut self.log);
+        control.start(controller, twin, log).map_err(dof_mismatch)?;
+        let mut periods = 0u64;
+        loop {
+            if let Some(outcome) = control.step(controller, twin, log) {
+                return Ok(outcome);
+            }
+            periods += 1;
+            if periods.is_multiple_of(CANCEL_POLL_PERIODS) && cancel.load(Ordering::Relaxed) {
+                let stopped = Outcome::Stopped {
+                    time: control.next_time(),
+                    reason: StopReason::Cancelled,
+                };
+                return Ok(control.stop(twin, log, stopped));
+            }
         }
+    }
+}
+
+/// Periods between two reads of the flag of [`Simulation::run_until`] (a few ms of
+/// computing on the paper's arm).
+pub const CANCEL_POLL_PERIODS: u64 = 1024;
+
+/// The loop's refusal to start, for a simulation whose twin always matches and activates.
+fn dof_mismatch(e: StartError) -> DofMismatch {
+    match e {
+        StartError::DofMismatch {
+            name,
+            controller,
+            dof,
+        } => DofMismatch {
+            name,
+            controller,
+            plant: dof,
+        },
+        e => unreachable!("the twin matches the loop and always activates: {e}"),
     }
 }

@@ -57,6 +57,8 @@ pub enum StopReason {
         /// The signal number.
         signal: i32,
     },
+    /// The caller's cancellation flag ([`Simulation::run_until`](super::Simulation::run_until)).
+    Cancelled,
 }
 
 impl std::fmt::Display for StopReason {
@@ -65,6 +67,7 @@ impl std::fmt::Display for StopReason {
             Self::Signal { signal: 2 } => write!(f, "interrupted (SIGINT)"),
             Self::Signal { signal: 15 } => write!(f, "terminated (SIGTERM)"),
             Self::Signal { signal } => write!(f, "stopped by signal {signal}"),
+            Self::Cancelled => write!(f, "cancelled"),
         }
     }
 }

@@ -42,6 +42,7 @@ pub mod stats;
 pub mod summary;
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use toml::{Table, Value};
 
@@ -520,26 +521,51 @@ impl Study {
     /// # Errors
     /// [`StudyError::InvalidTrial`] when the trial is not a valid scenario.
     pub fn run_trial(&self, trial: usize) -> Result<TrialResult, StudyError> {
+        self.run_trial_with(trial, None)
+            .map(|r| r.expect("only a cancellation flag ends a trial early"))
+    }
+
+    /// [`run_trial`](Self::run_trial), abandoned (`None`) when `cancel` is set before it
+    /// ends (see [`Simulation::run_until`](crate::sim::Simulation::run_until)). A trial that
+    /// is not cancelled gives the same result as [`run_trial`](Self::run_trial), to the bit.
+    ///
+    /// # Errors
+    /// [`StudyError::InvalidTrial`] when the trial is not a valid scenario.
+    pub fn run_trial_until(
+        &self,
+        trial: usize,
+        cancel: &AtomicBool,
+    ) -> Result<Option<TrialResult>, StudyError> {
+        self.run_trial_with(trial, Some(cancel))
+    }
+
+    pub(crate) fn run_trial_with(
+        &self,
+        trial: usize,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Option<TrialResult>, StudyError> {
         let (draws, s) = self.trial_scenario(trial)?;
         let mut sim = s.simulation();
         let limits = s.command_limits();
-        let runs = s
-            .controllers
-            .iter()
-            .map(|c| {
-                let mut controller = c.build().expect("validated with the trial's scenario");
-                let outcome = sim
-                    .run(controller.as_mut())
-                    .expect("controllers are built for the scenario's robot");
-                let metrics = metrics::from_log(sim.log(), s.sim.period, &limits, &s.metrics);
-                ControllerRun {
-                    name: c.name.clone(),
-                    outcome,
-                    metrics,
-                }
-            })
-            .collect();
-        Ok(TrialResult { draws, runs })
+        let mut runs = Vec::with_capacity(s.controllers.len());
+        for c in &s.controllers {
+            let mut controller = c.build().expect("validated with the trial's scenario");
+            let outcome = match cancel {
+                None => sim.run(controller.as_mut()),
+                Some(cancel) => sim.run_until(controller.as_mut(), cancel),
+            }
+            .expect("controllers are built for the scenario's robot");
+            if let Outcome::Stopped { .. } = outcome {
+                return Ok(None);
+            }
+            let metrics = metrics::from_log(sim.log(), s.sim.period, &limits, &s.metrics);
+            runs.push(ControllerRun {
+                name: c.name.clone(),
+                outcome,
+                metrics,
+            });
+        }
+        Ok(Some(TrialResult { draws, runs }))
     }
 
     /// Builds the scenario at the extremes of each parameter's support, the others nominal

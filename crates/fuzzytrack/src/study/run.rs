@@ -85,6 +85,42 @@ pub fn execute<E, F>(
     study: &Study,
     trials: &[usize],
     threads: usize,
+    sink: F,
+) -> Result<(), ExecuteError<E>>
+where
+    E: std::error::Error + Send + 'static,
+    F: FnMut(TrialResult) -> Result<(), E>,
+{
+    execute_with(study, trials, threads, None, sink)
+}
+
+/// [`execute`], cancelled when `cancel` is set (from another thread, or by the sink): no
+/// trial starts after it, the trials in flight stop within
+/// [`CANCEL_POLL_PERIODS`](crate::sim::CANCEL_POLL_PERIODS) control periods and are dropped
+/// (trials that had finished are still handed over), and it returns `Ok`. Results of trials
+/// that ran to their end are those of [`execute`], to the bit.
+///
+/// # Errors
+/// [`ExecuteError`].
+pub fn execute_until<E, F>(
+    study: &Study,
+    trials: &[usize],
+    threads: usize,
+    cancel: &AtomicBool,
+    sink: F,
+) -> Result<(), ExecuteError<E>>
+where
+    E: std::error::Error + Send + 'static,
+    F: FnMut(TrialResult) -> Result<(), E>,
+{
+    execute_with(study, trials, threads, Some(cancel), sink)
+}
+
+fn execute_with<E, F>(
+    study: &Study,
+    trials: &[usize],
+    threads: usize,
+    cancel: Option<&AtomicBool>,
     mut sink: F,
 ) -> Result<(), ExecuteError<E>>
 where
@@ -105,10 +141,15 @@ where
         let worker = scope.spawn(move || {
             pool.install(|| {
                 trials.par_iter().for_each_with(tx, |tx, &k| {
-                    if stop.load(Ordering::Relaxed) {
+                    let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
+                    if stop.load(Ordering::Relaxed) || cancelled() {
                         return;
                     }
-                    let r = study.run_trial(k);
+                    let r = match study.run_trial_with(k, cancel) {
+                        Ok(Some(t)) => Ok(t),
+                        Ok(None) => return,
+                        Err(e) => Err(e),
+                    };
                     if r.is_err() {
                         stop.store(true, Ordering::Relaxed);
                     }

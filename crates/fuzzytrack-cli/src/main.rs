@@ -6,6 +6,7 @@
 
 mod budget;
 mod commands;
+mod figure;
 mod float_text;
 mod output;
 mod plot;
@@ -116,6 +117,11 @@ struct CompareArgs {
     /// Skip the SVG figures.
     #[arg(long)]
     no_figures: bool,
+    /// Print each number to the digits the model supports: rerun under 1e-6 changes of the
+    /// rig's assumed constants and of the initial angle and under other noise seeds (about
+    /// ten times the runs) and drop every digit they move by more than one unit.
+    #[arg(long)]
+    digits: bool,
 }
 
 #[derive(Args)]
@@ -162,7 +168,7 @@ enum ScenarioCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Compare(a) => commands::compare::run(&a.run, !a.no_figures),
+        Command::Compare(a) => commands::compare::run(&a.run, !a.no_figures, a.digits),
         Command::Run(a) => match a.trial {
             Some(k) => {
                 commands::run::run_trial(k, a.controller.as_deref(), a.trials, a.seed, &a.run)

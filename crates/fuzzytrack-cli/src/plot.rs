@@ -1,41 +1,34 @@
-//! The figures, as SVG: the paper's Figs. 6-12.
+//! The figures of a run, as SVG: the paper's Figs. 6-12 and the commands behind them.
 //!
 //! - `tracking-NAME.svg` (Figs. 6-9): desired and actual angle of each joint, and the tracking
 //!   errors, for one controller;
+//! - `command-NAME.svg`: the command each joint's DAC outputs, with the DAC limits, for one
+//!   controller; each panel says how often the command sat at the limit and how much it
+//!   chattered (total variation) over the metric window;
 //! - `sliding-surfaces.svg` (Fig. 10): the sliding surfaces `s` of every controller that has
-//!   one (the SMC);
+//!   one (the SMC), with its boundary layer `±phi` as a band;
 //! - `rms.svg`, `emax.svg` (Figs. 11, 12): grouped bars of RMS and maximum error per
-//!   controller and joint.
+//!   controller and joint, on a log axis with the value on each bar (the CTC's errors are 40
+//!   times below the others').
 //!
-//! Long series are thinned to a min-max envelope per pixel column, so chattering stays visible
-//! while the files stay small.
+//! Colour is the joint; black is the reference; grey marks the limits, the bands and the part
+//! of the run before the metric window, which the measures leave out. Legends sit in a strip
+//! under the plots. Long series are thinned to a min-max envelope per pixel column, so
+//! chattering stays visible while the files stay small.
 
-use anyhow::{Result, anyhow};
+use anyhow::Result;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
+use crate::figure::{
+    Area, FONT, Mark, SHADE, category_label, chart_builder, color, err, log_label, number, stacked,
+};
 use crate::report::RunResult;
 use fuzzytrack::sim::Channel;
 
-/// The series colours of every figure (matplotlib's tab10), shared by the run, rule-base and
-/// study figures.
-pub(crate) const PALETTE: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
-/// Colour of series `i` (joint `i`, controller `i`, ...).
-pub(crate) fn joint_color(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
-}
+type TimeChart<'a, 'b> =
+    ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// At most `2 * buckets` points tracing the min-max envelope of `(x, y)`.
 fn envelope(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
@@ -82,176 +75,328 @@ fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// A plotters error as the figures' error.
-pub(crate) fn err(e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow!("drawing failed: {e}")
-}
-
-/// Draws the legend of every labelled series of `chart` at `position`, the same way in every
-/// figure: translucent white box, black border.
-pub(crate) fn draw_legend<'a, DB, CT>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-) -> Result<()>
-where
-    DB: DrawingBackend + 'a,
-    CT: plotters::coord::CoordTranslate,
-{
+/// A time chart on `area` with a caption and axis names.
+fn time_chart<'a, 'b>(
+    area: &'a Area<'b>,
+    caption: &str,
+    t_end: f64,
+    (lo, hi): (f64, f64),
+    y_desc: &str,
+) -> Result<TimeChart<'a, 'b>> {
+    let mut chart = chart_builder(area)
+        .caption(caption, (FONT, 16))
+        .build_cartesian_2d(0.0..t_end, lo..hi)
+        .map_err(err)?;
     chart
-        .configure_series_labels()
-        .position(position)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
+        .configure_mesh()
+        .x_desc("time [s]")
+        .y_desc(y_desc)
         .draw()
-        .map_err(err)
+        .map_err(err)?;
+    Ok(chart)
 }
 
-/// A time series as a 2-pixel line of colour `c` with a legend entry `label`, thinned to the
-/// min-max envelope of 1500 columns.
-fn draw_line<'a, 'b>(
-    chart: &mut ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
-    t: &[f64],
-    y: &[f64],
-    c: RGBColor,
-    label: impl Into<String>,
-) -> Result<()> {
+/// Shades the part of the run before the metric window (`t < start`), which the measures
+/// leave out, and marks its start with a dashed line.
+fn mark_window(chart: &mut TimeChart<'_, '_>, start: f64, (lo, hi): (f64, f64)) -> Result<()> {
+    if start <= 0.0 {
+        return Ok(());
+    }
     chart
-        .draw_series(LineSeries::new(envelope(t, y, 1500), c.stroke_width(2)))
-        .map_err(err)?
-        .label(label)
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        .draw_series(std::iter::once(Rectangle::new(
+            [(0.0, lo), (start, hi)],
+            SHADE.mix(0.15).filled(),
+        )))
+        .map_err(err)?;
+    chart
+        .draw_series(DashedLineSeries::new(
+            [(start, lo), (start, hi)],
+            6,
+            4,
+            SHADE.stroke_width(1),
+        ))
+        .map_err(err)?;
     Ok(())
 }
 
+/// The legend entry of [`mark_window`].
+fn window_entry(start: f64) -> (Mark, String) {
+    (
+        Mark::Fill(SHADE.mix(0.15), None),
+        format!("t < {start} s: before the metric window, not in the measures"),
+    )
+}
+
+/// A time series as a 2-pixel line of colour `c`, thinned to the min-max envelope of 1500
+/// columns.
+fn draw_line(chart: &mut TimeChart<'_, '_>, t: &[f64], y: &[f64], c: RGBColor) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(envelope(t, y, 1500), c.stroke_width(2)))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// The panel letter of panel `i`: `(a)`, `(b)`, ...
+fn letter(i: usize) -> char {
+    char::from(b'a' + (i % 26) as u8)
+}
+
+fn joint_entries(n: usize, what: &str) -> Vec<(Mark, String)> {
+    (0..n)
+        .map(|i| {
+            (
+                Mark::Line(color(i).stroke_width(2)),
+                format!("{what} joint {}", i + 1),
+            )
+        })
+        .collect()
+}
+
+fn run_end(run: &RunResult) -> f64 {
+    run.log.time().last().copied().unwrap_or(1.0).max(1e-3)
+}
+
 /// Figs. 6-9 for one controller: one panel per joint (desired vs actual, degrees) and one of
-/// the tracking errors (radians).
-pub fn tracking(run: &RunResult, scenario_name: &str) -> Result<String> {
+/// the tracking errors (radians). `window_start` [s] is the start of the metric window.
+pub fn tracking(run: &RunResult, scenario_name: &str, window_start: f64) -> Result<String> {
     let log = &run.log;
     let n = log.dof();
     let t = log.time();
-    let t_end = t.last().copied().unwrap_or(1.0).max(1e-3);
-    let mut svg = String::new();
-    {
-        let height = 260 * (n as u32 + 1) + 60;
-        let root = SVGBackend::with_string(&mut svg, (900, height)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let title = format!(
-            "{}: desired and actual trajectories and tracking errors ({scenario_name})",
-            run.name
-        );
-        let root = root.titled(&title, ("sans-serif", 22)).map_err(err)?;
-        let panels = root.split_evenly((n + 1, 1));
-        let letters = "abcdefghijklmnopqrstuvwxyz";
-        for i in 0..n {
-            let deg = |s: &[f64]| s.iter().map(|v| v.to_degrees()).collect::<Vec<_>>();
+    let t_end = run_end(run);
+    let mut entries = vec![(
+        Mark::Line(BLACK.stroke_width(2)),
+        "desired q_ref".to_owned(),
+    )];
+    entries.extend(joint_entries(n, "actual q, error e,"));
+    entries.push(window_entry(window_start));
+    let title = format!(
+        "{}: desired and actual trajectories and tracking errors ({scenario_name})",
+        run.name
+    );
+    stacked(900, 260, n + 1, &title, &entries, |panels| {
+        let deg = |s: &[f64]| s.iter().map(|v| v.to_degrees()).collect::<Vec<_>>();
+        for (i, panel) in panels.iter().take(n).enumerate() {
             let q_ref = deg(log.series(Channel::QRef, i));
             let q = deg(log.series(Channel::Q, i));
-            let (lo, hi) = range_of([q_ref.as_slice(), q.as_slice()]);
-            let mut chart = ChartBuilder::on(&panels[i])
+            let range = range_of([q_ref.as_slice(), q.as_slice()]);
+            let caption = format!("({}) joint {}", letter(i), i + 1);
+            let mut chart = time_chart(panel, &caption, t_end, range, "angle [deg]")?;
+            mark_window(&mut chart, window_start, range)?;
+            draw_line(&mut chart, t, &q_ref, BLACK)?;
+            draw_line(&mut chart, t, &q, color(i))?;
+        }
+        let errors: Vec<&[f64]> = (0..n).map(|i| log.series(Channel::E, i)).collect();
+        let range = range_of(errors.iter().copied());
+        let caption = format!("({}) tracking errors e = q_ref - q", letter(n));
+        let mut chart = time_chart(&panels[n], &caption, t_end, range, "error [rad]")?;
+        mark_window(&mut chart, window_start, range)?;
+        for (i, e) in errors.iter().enumerate() {
+            draw_line(&mut chart, t, e, color(i))?;
+        }
+        Ok(())
+    })
+}
+
+/// Length of the zoom of [`command`] [s]: fifty control periods of the paper's rig.
+const ZOOM: f64 = 0.05;
+
+/// The commands of one controller: per joint, the DAC output (what the drive receives) with
+/// the DAC limits over the whole run, and a zoom on 50 ms in the middle of the metric window
+/// where a relay's switching can be seen; the caption gives the share of samples in the
+/// metric window whose requested command reached the limit, and the command's total
+/// variation there.
+pub fn command(
+    run: &RunResult,
+    scenario_name: &str,
+    window_start: f64,
+    limits: &[Option<f64>],
+    unit: &str,
+) -> Result<String> {
+    let log = &run.log;
+    let n = log.dof();
+    let t = log.time();
+    let t_end = run_end(run);
+    let mut entries = joint_entries(n, "DAC output u,");
+    if limits.iter().any(Option::is_some) {
+        entries.push((Mark::Dashed(BLACK, 2), "DAC limit".to_owned()));
+    }
+    entries.push(window_entry(window_start));
+    let title = format!(
+        "{}: commands sent to the drives ({scenario_name})",
+        run.name
+    );
+    let z0 = (window_start + 0.5 * (t_end - window_start) - 0.5 * ZOOM).max(0.0);
+    let z1 = (z0 + ZOOM).min(t_end);
+    stacked(900, 260, n, &title, &entries, |panels| {
+        for (i, panel) in panels.iter().enumerate().take(n) {
+            let (whole, zoom) = panel.split_horizontally(610);
+            let u = log.series(Channel::Dac, i);
+            let limit = limits.get(i).copied().flatten();
+            let bounds = limit.map(|l| [-l, l]);
+            let range = range_of(std::iter::once(u).chain(bounds.as_ref().map(|b| b.as_slice())));
+            let c = &run.metrics[i].command;
+            let mut caption = format!("({}) joint {}", letter(i), i + 1);
+            if limit.is_some() {
+                caption += &format!(
+                    ": at the limit {:.0} % of t >= {window_start} s",
+                    100.0 * c.saturated_fraction
+                );
+            }
+            caption += &format!(", total variation {} {unit}", number(c.total_variation));
+            let y_desc = format!("u [{unit}]");
+            let mut chart = time_chart(&whole, &caption, t_end, range, &y_desc)?;
+            mark_window(&mut chart, window_start, range)?;
+            draw_line(&mut chart, t, u, color(i))?;
+            draw_limits(&mut chart, limit, (0.0, t_end))?;
+            // The zoom: every sample, as the held (stepped) output it is.
+            let mut chart = chart_builder(&zoom)
+                .y_label_area_size(45)
                 .caption(
-                    format!("({}) joint {}", &letters[i % 26..i % 26 + 1], i + 1),
-                    ("sans-serif", 16),
+                    format!("zoom: {} to {} s", number(z0), number(z1)),
+                    (FONT, 14),
                 )
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..t_end, lo..hi)
+                .build_cartesian_2d(z0..z1, range.0..range.1)
                 .map_err(err)?;
             chart
                 .configure_mesh()
+                .x_labels(3)
                 .x_desc("time [s]")
-                .y_desc("angle [deg]")
                 .draw()
                 .map_err(err)?;
-            draw_line(&mut chart, t, &q_ref, BLACK, "desired q_ref")?;
-            draw_line(&mut chart, t, &q, joint_color(i), "actual q")?;
-            draw_legend(&mut chart, SeriesLabelPosition::LowerRight)?;
+            let mut steps = Vec::new();
+            for (k, (&tk, &uk)) in t.iter().zip(u).enumerate() {
+                if tk + 1e-12 < z0 || tk > z1 + 1e-12 {
+                    continue;
+                }
+                let next = t.get(k + 1).copied().unwrap_or(tk).min(z1);
+                steps.push((tk, uk));
+                steps.push((next, uk));
+            }
+            chart
+                .draw_series(LineSeries::new(steps, color(i).stroke_width(2)))
+                .map_err(err)?;
+            draw_limits(&mut chart, limit, (z0, z1))?;
         }
-        let errors: Vec<&[f64]> = (0..n).map(|i| log.series(Channel::E, i)).collect();
-        let (lo, hi) = range_of(errors.iter().copied());
-        let mut chart = ChartBuilder::on(&panels[n])
-            .caption(
-                format!(
-                    "({}) tracking errors e = q_ref - q",
-                    &letters[n % 26..n % 26 + 1]
-                ),
-                ("sans-serif", 16),
-            )
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(0.0..t_end, lo..hi)
-            .map_err(err)?;
-        chart
-            .configure_mesh()
-            .x_desc("time [s]")
-            .y_desc("error [rad]")
-            .draw()
-            .map_err(err)?;
-        for (i, e) in errors.iter().enumerate() {
-            draw_line(&mut chart, t, e, joint_color(i), format!("joint {}", i + 1))?;
-        }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(err)?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
 
-/// Fig. 10: the internal signal `name` (`s`, the sliding surface) of each run that has it.
+/// The DAC limits `±limit` as dashed lines over `[t0, t1]`.
+fn draw_limits(
+    chart: &mut TimeChart<'_, '_>,
+    limit: Option<f64>,
+    (t0, t1): (f64, f64),
+) -> Result<()> {
+    if let Some(l) = limit {
+        for y in [-l, l] {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(t0, y), (t1, y)],
+                    8,
+                    5,
+                    BLACK.stroke_width(2),
+                ))
+                .map_err(err)?;
+        }
+    }
+    Ok(())
+}
+
+/// Fig. 10: the internal signal `name` (`s`, the sliding surface) of each run that has it,
+/// one panel per run. `bands[k]` is run `k`'s boundary layer per joint (`±phi`, drawn as a
+/// band) if it has one.
 pub fn internal_signal(
     runs: &[&RunResult],
+    bands: &[Option<Vec<f64>>],
     name: &str,
     title: &str,
     y_desc: &str,
+    window_start: f64,
 ) -> Result<Option<String>> {
-    let with: Vec<&RunResult> = runs
+    let with: Vec<(&RunResult, Option<&Vec<f64>>)> = runs
         .iter()
-        .copied()
-        .filter(|r| r.log.internal_names().contains(&name))
+        .zip(bands)
+        .filter(|(r, _)| r.log.internal_names().contains(&name))
+        .map(|(r, b)| (*r, b.as_ref()))
         .collect();
     if with.is_empty() {
         return Ok(None);
     }
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 360 * with.len() as u32 + 40))
-            .into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let root = root.titled(title, ("sans-serif", 22)).map_err(err)?;
-        let panels = root.split_evenly((with.len(), 1));
-        for (p, run) in with.iter().enumerate() {
+    let n = with[0].0.log.dof();
+    let mut entries = joint_entries(n, &format!("{name},"));
+    if with.iter().any(|(_, b)| b.is_some()) {
+        entries.push((
+            Mark::Fill(SHADE.mix(0.3), None),
+            "boundary layer |s| <= phi".to_owned(),
+        ));
+    }
+    entries.push(window_entry(window_start));
+    let svg = stacked(900, 360, with.len(), title, &entries, |panels| {
+        for (panel, (run, band)) in panels.iter().zip(&with) {
             let log = &run.log;
-            let n = log.dof();
             let t = log.time();
-            let t_end = t.last().copied().unwrap_or(1.0).max(1e-3);
-            let series: Vec<&[f64]> = (0..n)
+            let t_end = run_end(run);
+            let series: Vec<&[f64]> = (0..log.dof())
                 .map(|i| log.internal_by_name(name, i).expect("has the signal"))
                 .collect();
-            let (lo, hi) = range_of(series.iter().copied());
-            let mut chart = ChartBuilder::on(&panels[p])
-                .caption(run.name.clone(), ("sans-serif", 16))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(70)
-                .build_cartesian_2d(0.0..t_end, lo..hi)
-                .map_err(err)?;
-            chart
-                .configure_mesh()
-                .x_desc("time [s]")
-                .y_desc(y_desc)
-                .draw()
-                .map_err(err)?;
-            for (i, s) in series.iter().enumerate() {
-                draw_line(&mut chart, t, s, joint_color(i), format!("{name}{}", i + 1))?;
+            let range = range_of(series.iter().copied());
+            let caption = match band {
+                Some(phi) if phi.iter().all(|p| *p == phi[0]) => {
+                    format!(
+                        "{}: phi = {} {y_desc_unit}",
+                        run.name,
+                        phi[0],
+                        y_desc_unit = unit_of(y_desc)
+                    )
+                }
+                _ => run.name.clone(),
+            };
+            let mut chart = time_chart(panel, &caption, t_end, range, y_desc)?;
+            mark_window(&mut chart, window_start, range)?;
+            if let Some(phi) = band {
+                // The widest band in grey, each joint's edges in its colour when they differ.
+                let widest = phi.iter().copied().fold(0.0, f64::max);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(0.0, -widest), (t_end, widest)],
+                        SHADE.mix(0.3).filled(),
+                    )))
+                    .map_err(err)?;
+                if phi.iter().any(|p| *p != widest) {
+                    for (i, p) in phi.iter().enumerate() {
+                        for y in [-p, *p] {
+                            chart
+                                .draw_series(DashedLineSeries::new(
+                                    [(0.0, y), (t_end, y)],
+                                    6,
+                                    4,
+                                    color(i).stroke_width(1),
+                                ))
+                                .map_err(err)?;
+                        }
+                    }
+                }
             }
-            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+            for (i, s) in series.iter().enumerate() {
+                draw_line(&mut chart, t, s, color(i))?;
+            }
         }
-        root.present().map_err(err)?;
-    }
+        Ok(())
+    })?;
     Ok(Some(svg))
 }
 
-/// Figs. 11-12: grouped bars of one per-joint value per controller.
+/// The unit in a description like `s [rad/s]`.
+fn unit_of(desc: &str) -> &str {
+    desc.split_once('[')
+        .and_then(|(_, u)| u.strip_suffix(']'))
+        .unwrap_or("")
+}
+
+/// Figs. 11-12: grouped bars of one per-joint value per controller, on a log axis, each bar
+/// labelled with its value: to the digits the model supports when the runs carry their
+/// spreads (`compare --digits`; `value` applied to a spread gives the spread of the value),
+/// else to three.
 pub fn bars(
     runs: &[RunResult],
     value: impl Fn(&fuzzytrack::metrics::JointMetrics) -> f64,
@@ -263,70 +408,112 @@ pub fn bars(
         .iter()
         .map(|r| r.metrics.iter().map(&value).collect())
         .collect();
-    let top = values
-        .iter()
-        .flatten()
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(0.0f64, f64::max);
-    let top = if top > 0.0 { top * 1.15 } else { 1.0 };
+    let positive = || {
+        values
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|v| v.is_finite() && *v > 0.0)
+    };
+    let top = positive().fold(0.0f64, f64::max);
+    let bottom = positive().fold(f64::INFINITY, f64::min);
+    let (lo, hi) = if top > 0.0 {
+        // A decade of room below the smallest bar, a third of one above the largest for its
+        // label.
+        (
+            0.8 * 10f64.powf((bottom.log10() - 0.3).floor()),
+            top * 10f64.powf(0.35),
+        )
+    } else {
+        (1e-3, 1.0)
+    };
     let groups = runs.len().max(1);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (900, 520)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let names: Vec<String> = runs.iter().map(|r| r.name.clone()).collect();
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(80)
-            .build_cartesian_2d(-0.5f64..groups as f64 - 0.5, 0.0..top)
+    let names: Vec<String> = runs.iter().map(|r| r.name.clone()).collect();
+    let entries: Vec<(Mark, String)> = (0..n)
+        .map(|j| {
+            (
+                Mark::Fill(color(j).to_rgba(), None),
+                format!("joint {}", j + 1),
+            )
+        })
+        .collect();
+    stacked(900, 470, 1, title, &entries, |panels| {
+        let mut chart = chart_builder(&panels[0])
+            .build_cartesian_2d(-0.5f64..groups as f64 - 0.5, (lo..hi).log_scale())
             .map_err(err)?;
         chart
             .configure_mesh()
             .disable_x_mesh()
             .x_labels(groups)
-            .x_label_formatter(&|x| {
-                let i = x.round();
-                if (x - i).abs() < 1e-6 && i >= 0.0 {
-                    names.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
+            .x_label_formatter(&|x| category_label(&names, *x))
+            .y_label_formatter(&|y| log_label(*y))
             .x_desc("controller")
-            .y_desc(y_desc)
+            .y_desc(format!("{y_desc}, log scale"))
             .draw()
             .map_err(err)?;
         let width = 0.8 / n.max(1) as f64;
+        // Upright labels while they fit over their bars (about 60 px each), else turned to
+        // run up from the bar's top.
+        let (pixels, _) = panels[0].dim_in_pixel();
+        let upright = f64::from(pixels) * 0.8 / (groups * n.max(1)) as f64 >= 60.0;
+        let label = if upright {
+            TextStyle::from((FONT, 13).into_font()).pos(Pos::new(HPos::Center, VPos::Bottom))
+        } else {
+            TextStyle::from((FONT, 12).into_font())
+                .transform(FontTransform::Rotate270)
+                .pos(Pos::new(HPos::Left, VPos::Center))
+        };
         for j in 0..n {
-            let c = joint_color(j);
-            chart
-                .draw_series(values.iter().enumerate().filter_map(|(g, v)| {
-                    let h = v[j];
-                    if !h.is_finite() {
-                        return None;
-                    }
-                    let x0 = g as f64 - 0.4 + j as f64 * width;
-                    Some(Rectangle::new(
-                        [(x0 + 0.05 * width, 0.0), (x0 + 0.95 * width, h)],
+            let c = color(j);
+            for (g, v) in values.iter().enumerate() {
+                let h = v[j];
+                if !(h.is_finite() && h > 0.0) {
+                    continue;
+                }
+                let x0 = g as f64 - 0.4 + j as f64 * width;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(x0 + 0.05 * width, lo), (x0 + 0.95 * width, h)],
                         c.filled(),
+                    )))
+                    .map_err(err)?;
+                let text = match &runs[g].spread {
+                    Some(spread) => {
+                        let d = fuzzytrack::study::digits::digits(h, value(&spread[j]));
+                        format!("{:.*}", significant_decimals(h, d), h)
+                    }
+                    None => number(h),
+                };
+                chart
+                    .draw_series(std::iter::once(
+                        EmptyElement::at((x0 + 0.5 * width, h))
+                            + Text::new(text, (0, -3), label.clone()),
                     ))
-                }))
-                .map_err(err)?
-                .label(format!("joint {}", j + 1))
-                .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 14, y + 6)], c.filled()));
+                    .map_err(err)?;
+            }
         }
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
-        root.present().map_err(err)?;
+        Ok(())
+    })
+}
+
+/// Decimals that show `d` significant digits of `v` (none for large numbers).
+fn significant_decimals(v: f64, d: usize) -> usize {
+    if v == 0.0 || !v.is_finite() {
+        return 0;
     }
-    Ok(svg)
+    (d as i32 - 1 - v.abs().log10().floor() as i32).max(0) as usize
 }
 
 #[cfg(test)]
 mod tests {
-    use super::envelope;
+    use super::{envelope, significant_decimals, unit_of};
+
+    #[test]
+    fn decimals_for_significant_digits() {
+        assert_eq!(significant_decimals(0.0922, 2), 3);
+        assert_eq!(significant_decimals(0.00248, 3), 5);
+        assert_eq!(significant_decimals(48064.0, 2), 0);
+    }
 
     #[test]
     fn envelope_keeps_extremes() {
@@ -337,5 +524,11 @@ mod tests {
         let e = envelope(&x, &y, 100);
         assert!(e.len() <= 200);
         assert!(e.iter().any(|p| p.1 == 1.0) && e.iter().any(|p| p.1 == -1.0));
+    }
+
+    #[test]
+    fn units_come_from_the_description() {
+        assert_eq!(unit_of("s [rad/s]"), "rad/s");
+        assert_eq!(unit_of("s"), "");
     }
 }

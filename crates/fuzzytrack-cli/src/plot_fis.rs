@@ -29,7 +29,6 @@
 
 use anyhow::Result;
 use fuzzytrack_fis::{Fis, MembershipFunction};
-use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -44,14 +43,10 @@ pub struct Scaling {
     pub u: f64,
 }
 
-type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
-
-const FONT: &str = "sans-serif";
-
 /// The shade of the region where the Lyapunov condition fails.
 const FAIL: RGBColor = RGBColor(214, 39, 40);
 
-use crate::plot::{PALETTE, err};
+use crate::figure::{Area, FONT, Mark, PALETTE, err, legend_height, legend_strip};
 
 /// A number as a person writes it: shortest round-trip form, at most 4 significant digits
 /// for long fractions.
@@ -199,95 +194,6 @@ fn contour_segments(x: &[f64], y: &[f64], z: &[f64], level: f64) -> Vec<Segment>
         }
     }
     out
-}
-
-/// What a legend entry shows next to its text.
-enum Mark {
-    Line(ShapeStyle),
-    Dashed(RGBColor, u32),
-    Fill(RGBAColor, bool),
-    Stem(RGBColor),
-}
-
-fn text_width(s: &str, size: f64) -> i32 {
-    (s.chars().count() as f64 * size * 0.56).ceil() as i32
-}
-
-/// A legend drawn in its own strip (outside the plot, so it hides no data): entries left to
-/// right, wrapped onto more rows when they do not fit.
-fn legend_strip(area: &Area, entries: &[(Mark, String)]) -> Result<()> {
-    let (w, _) = area.dim_in_pixel();
-    let size = 15.0;
-    let style = TextStyle::from((FONT, size).into_font()).pos(Pos::new(HPos::Left, VPos::Center));
-    let (mut x, mut y) = (70i32, 14i32);
-    for (mark, text) in entries {
-        let need = 30 + text_width(text, size) + 26;
-        if x + need > w as i32 - 10 && x > 70 {
-            x = 70;
-            y += 24;
-        }
-        match mark {
-            Mark::Line(s) => area
-                .draw(&PathElement::new(vec![(x, y), (x + 24, y)], *s))
-                .map_err(err)?,
-            Mark::Dashed(c, width) => {
-                for k in 0..3 {
-                    area.draw(&PathElement::new(
-                        vec![(x + 9 * k, y), (x + 9 * k + 5, y)],
-                        c.stroke_width(*width),
-                    ))
-                    .map_err(err)?;
-                }
-            }
-            Mark::Fill(c, hatched) => {
-                area.draw(&Rectangle::new([(x, y - 7), (x + 24, y + 7)], c.filled()))
-                    .map_err(err)?;
-                if *hatched {
-                    for k in 0..4 {
-                        let x0 = x + 6 * k - 4;
-                        area.draw(&PathElement::new(
-                            vec![(x0.max(x), y + 7 - (x0.max(x) - x0)), (x0 + 10, y - 7)],
-                            FAIL.stroke_width(1),
-                        ))
-                        .map_err(err)?;
-                    }
-                }
-                area.draw(&Rectangle::new(
-                    [(x, y - 7), (x + 24, y + 7)],
-                    BLACK.stroke_width(1),
-                ))
-                .map_err(err)?;
-            }
-            Mark::Stem(c) => {
-                area.draw(&PathElement::new(
-                    vec![(x + 12, y + 8), (x + 12, y - 6)],
-                    c.stroke_width(2),
-                ))
-                .map_err(err)?;
-                area.draw(&Circle::new((x + 12, y - 6), 3, c.filled()))
-                    .map_err(err)?;
-            }
-        }
-        area.draw(&Text::new(text.clone(), (x + 30, y), style.clone()))
-            .map_err(err)?;
-        x += need;
-    }
-    Ok(())
-}
-
-/// Height of a legend strip for `entries` on a figure `width` pixels wide.
-fn legend_height(entries: &[(Mark, String)], width: u32) -> u32 {
-    let mut rows = 1;
-    let mut x = 70;
-    for (_, text) in entries {
-        let need = 30 + text_width(text, 15.0) + 26;
-        if x + need > width as i32 - 10 && x > 70 {
-            rows += 1;
-            x = 70;
-        }
-        x += need;
-    }
-    28 + 24 * (rows - 1)
 }
 
 /// Which side of the rule base a variable is on.
@@ -660,8 +566,9 @@ fn quantise(v: f64, lo: f64, hi: f64) -> u8 {
     (((v - lo) / (hi - lo)).clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
+/// The shared chart set-up with room for the larger tick labels of these figures.
 fn chart_builder<'a, 'b>(area: &'a Area<'b>) -> ChartBuilder<'a, 'b, SVGBackend<'b>> {
-    let mut b = ChartBuilder::on(area);
+    let mut b = crate::figure::chart_builder(area);
     b.margin(15)
         .margin_right(20)
         .x_label_area_size(55)
@@ -878,14 +785,14 @@ pub fn lyapunov(s: &Surface, alpha: f64) -> Result<(String, LyapunovSummary)> {
     let fail_fill = RGBColor(244, 195, 195).mix(1.0);
     let entries = vec![
         (
-            Mark::Fill(fail_fill, true),
+            Mark::Fill(fail_fill, Some(FAIL)),
             format!(
                 "fails: {expr} > 0 ({:.1} % of the plane shown)",
                 100.0 * fails_fraction
             ),
         ),
         (
-            Mark::Fill(WHITE.mix(1.0), false),
+            Mark::Fill(WHITE.mix(1.0), None),
             format!("holds: {expr} ≤ 0"),
         ),
         (Mark::Line(BLACK.stroke_width(3)), format!("{expr} = 0")),

@@ -10,7 +10,7 @@ use fuzzytrack::tune::Status;
 use fuzzytrack::tune::search::{Record, best_so_far};
 use plotters::prelude::*;
 
-use crate::plot::{draw_legend, err, joint_color as color};
+use crate::figure::{color, draw_legend, err};
 
 fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);

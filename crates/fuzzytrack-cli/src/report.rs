@@ -10,7 +10,9 @@ use fuzzytrack::sim::{Channel, Log};
 
 use crate::float_text;
 
-pub use fuzzytrack::scenario::report::{RunResult, command_unit, results, run_all, run_one};
+pub use fuzzytrack::scenario::report::{
+    RunResult, add_spreads, command_unit, results, run_all, run_one,
+};
 
 // ---------------------------------------------------------------------------------------------
 // CSV
@@ -123,7 +125,19 @@ pub fn table(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> String {
     let _ = writeln!(
         s,
         "\nTracking error of the true joint angle over {window} (RMS: eq. 29, e_max: eq. 30;\n\
-         meas.: from the measured angle, as the rig's software sees it)\n"
+         meas.: from the measured angle, as the rig's software sees it)"
+    );
+    let _ = writeln!(
+        s,
+        "{}\n",
+        if runs.iter().all(|r| r.spread.is_some()) {
+            "Every number to the digits the model supports (--digits): cut at the leading digit\n\
+             of the largest change that 1e-6 in an assumed rig constant or the initial angle, or\n\
+             another noise seed, makes."
+        } else {
+            "Five significant digits, not all of which the model supports: compare --digits\n\
+             keeps only those that survive 1e-6 changes of the rig's assumed constants."
+        }
     );
     let _ = writeln!(
         s,
@@ -140,18 +154,22 @@ pub fn table(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> String {
     for r in runs {
         for (i, m) in r.metrics.iter().enumerate() {
             let e = &m.error;
+            let spread = r.spread.as_ref().map(|s| &s[i]);
+            let (sp, mp) = (spread.map(|s| s.error), spread.map(|s| s.measured_error));
             let _ = writeln!(
                 s,
-                "{:<10} {:>5}  {:>11.4e} {:>9.4}  {:>11.4e} {:>11.4}  {:>15.4} {:>10}",
+                "{:<10} {:>5}  {:>11} {:>9}  {:>11} {:>11}  {:>15} {:>10}",
                 r.name,
                 i + 1,
-                e.rms,
-                e.rms.to_degrees(),
-                e.max_abs,
-                e.max_abs.to_degrees(),
-                m.measured_error.rms.to_degrees(),
-                e.settling_time
-                    .map_or_else(|| "not settled".to_owned(), |t| format!("{t:.3}")),
+                sci(e.rms, sp.map(|p| p.rms)),
+                fixed(e.rms.to_degrees(), sp.map(|p| p.rms), 4),
+                sci(e.max_abs, sp.map(|p| p.max_abs)),
+                fixed(e.max_abs.to_degrees(), sp.map(|p| p.max_abs), 4),
+                fixed(m.measured_error.rms.to_degrees(), mp.map(|p| p.rms), 4),
+                e.settling_time.map_or_else(
+                    || "not settled".to_owned(),
+                    |t| fixed(t, sp.map(|p| p.settling_time.unwrap_or(f64::INFINITY)), 3)
+                ),
             );
         }
     }
@@ -165,16 +183,21 @@ pub fn table(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> String {
     for r in runs {
         for (i, m) in r.metrics.iter().enumerate() {
             let c = &m.command;
+            let sp = r.spread.as_ref().map(|s| s[i].command);
             let _ = writeln!(
                 s,
-                "{:<10} {:>5}  {:>9.4} {:>9.4} {:>14.4e} {:>9.1}% {:>12.4e}",
+                "{:<10} {:>5}  {:>9} {:>9} {:>14} {:>9}% {:>12}",
                 r.name,
                 i + 1,
-                c.rms,
-                c.peak,
-                c.peak_requested,
-                100.0 * c.saturated_fraction,
-                c.total_variation
+                fixed(c.rms, sp.map(|p| p.rms), 4),
+                fixed(c.peak, sp.map(|p| p.peak), 4),
+                sci(c.peak_requested, sp.map(|p| p.peak_requested)),
+                fixed(
+                    100.0 * c.saturated_fraction,
+                    sp.map(|p| p.saturated_fraction),
+                    1
+                ),
+                sci(c.total_variation, sp.map(|p| p.total_variation)),
             );
         }
     }
@@ -193,4 +216,28 @@ pub fn table(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> String {
         }
     }
     s
+}
+
+/// `v` in scientific notation: five significant digits, or those a relative `spread` leaves.
+fn sci(v: f64, spread: Option<f64>) -> String {
+    let d = spread.map_or(5, |r| fuzzytrack::study::digits::digits(v, r));
+    format!("{:.*e}", d - 1, v)
+}
+
+/// `v` with `decimals` decimals, or fewer: those a relative `spread` leaves (in scientific
+/// notation when even the units digit is not supported, `2e1`).
+fn fixed(v: f64, spread: Option<f64>, decimals: usize) -> String {
+    match spread {
+        Some(r) if v != 0.0 && v.is_finite() => {
+            let d = fuzzytrack::study::digits::digits(v, r) as i32;
+            let magnitude = v.abs().log10().floor() as i32;
+            if d - 1 - magnitude < 0 {
+                format!("{:.*e}", (d - 1) as usize, v)
+            } else {
+                let decimals = (d - 1 - magnitude).min(decimals as i32) as usize;
+                format!("{v:.decimals$}")
+            }
+        }
+        _ => format!("{v:.decimals$}"),
+    }
 }

@@ -187,7 +187,8 @@ fn compare_runs_the_puma_study_end_to_end() {
         ("rms", "joint 6"),
         ("emax", "joint 6"),
         ("tracking-PD+G", "joint 6"),
-        ("sliding-surfaces", "s6"),
+        ("sliding-surfaces", "s, joint 6"),
+        ("command-SMC", "(f) joint 6"),
     ] {
         let svg = std::fs::read_to_string(out.join(format!("figures/{f}.svg"))).unwrap();
         assert!(svg.contains(label), "{f} labels all six joints");

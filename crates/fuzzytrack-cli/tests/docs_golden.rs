@@ -2,7 +2,8 @@
 //! rerun and its table compared with the committed `docs/results/NAME.txt`; the README's copy
 //! of the paper's table is compared with that file; and every table of `docs/reproduction.md`
 //! that carries a `<!-- golden: NAME -->` marker is checked, cell by cell, against a fresh run
-//! at the precision it prints. A change that moves a published number therefore fails here
+//! at the precision it prints, and (for outputs run with `--digits`) for printing no more
+//! digits than the model supports. A change that moves a published number therefore fails here
 //! until the docs are regenerated with `scripts/make-docs.sh` (and the prose tables updated).
 
 use std::collections::HashMap;
@@ -187,7 +188,7 @@ enum Column {
 fn measure(header: &str) -> Option<Column> {
     let deg = 180.0 / std::f64::consts::PI;
     let h = header.to_lowercase();
-    let table: [(&str, &str, &str, f64); 9] = [
+    let table: [(&str, &str, &str, f64); 10] = [
         ("meas. rms [°]", "measured_error", "rms_rad", deg),
         ("rms [rad]", "error", "rms_rad", 1.0),
         ("rms [°]", "error", "rms_rad", deg),
@@ -196,6 +197,7 @@ fn measure(header: &str) -> Option<Column> {
         ("command rms [v]", "command", "rms", 1.0),
         ("saturated", "command", "saturated_fraction", 100.0),
         ("total variation [v]", "command", "total_variation", 1.0),
+        ("total variation [kv]", "command", "total_variation", 1e-3),
         ("settle [s]", "error", "settling_time_s", 1.0),
     ];
     table
@@ -287,14 +289,26 @@ fn check_table(
                 "{what}: `{cell}` for joints {joint_list:?}"
             );
             for (part, &j) in parts.iter().zip(&joint_list) {
-                let Some(fresh) = results
-                    .joint(&controller, j)
-                    .map(|v| v[group][key].as_f64().unwrap_or(f64::NAN) * factor)
-                else {
+                let Some(joint) = results.joint(&controller, j) else {
                     wrong.push(format!("{what}: no {controller} joint {j} in a fresh run"));
                     continue;
                 };
+                let fresh = joint[group][key].as_f64().unwrap_or(f64::NAN) * factor;
+                // With `compare --digits`: how far the measure moves under perturbations the
+                // model cannot resolve. The last printed digit must be no finer than the
+                // spread's leading digit (fuzzytrack::study::digits).
+                let spread = joint["relative_spread"][group][key].as_f64();
+                let finest = spread.map(|r| 10f64.powf((r * fresh.abs()).log10().floor()));
                 match printed(part) {
+                    Some((_, half)) if finest.is_some_and(|f| 2.0 * half < f * (1.0 - 1e-9)) => {
+                        wrong.push(format!(
+                            "{what}: {controller} joint {j} {group}.{key} = {}: more digits than \
+                             the model supports (a fresh run gives {fresh:.6e}, which moves by \
+                             {:.1e} under perturbations)",
+                            part.trim(),
+                            spread.unwrap_or(0.0) * fresh.abs()
+                        ));
+                    }
                     Some((shown, half)) if (fresh - shown).abs() <= half * (1.0 + 1e-9) => {}
                     Some(_) => wrong.push(format!(
                         "{what}: {controller} joint {j} {group}.{key}: the doc says {}, a fresh \
@@ -375,4 +389,220 @@ fn printed_precision_is_read_from_the_digits() {
     let (v, h) = printed("2.5e-3").unwrap();
     assert!((v - 2.5e-3).abs() < 1e-18 && (h - 5e-5).abs() < 1e-18);
     assert_eq!(printed("not settled"), None);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Numbers in the prose: each is recomputed from a fresh run (or the committed study summary)
+// and must appear in the doc exactly as formatted here.
+
+fn measure_of(name: &str, controller: &str, joint: usize, group: &str, key: &str) -> f64 {
+    Results::of(name).joint(controller, joint).unwrap()[group][key]
+        .as_f64()
+        .unwrap()
+}
+
+/// The claims of one file that are not in it, as formatted.
+fn missing(rel: &str, claims: &[String]) -> Vec<String> {
+    // Prose wraps lines: compare with single spaces.
+    let text = read(rel).split_whitespace().collect::<Vec<_>>().join(" ");
+    claims
+        .iter()
+        .filter(|c| !text.contains(c.as_str()))
+        .map(|c| format!("{rel} should say: {c}"))
+        .collect()
+}
+
+/// Over the whole run of the paper's SMC: the share of samples with |s| <= phi and the longest
+/// stay inside, per joint.
+fn boundary_layer_visits() -> Vec<(f64, f64)> {
+    use fuzzytrack::scenario::Scenario;
+    let s = Scenario::paper();
+    let smc = s.controller("SMC").unwrap();
+    let phi = match &smc.spec {
+        fuzzytrack::scenario::ControllerSpec::SmcConstant(g, ..) => g.boundary_layer.clone(),
+        _ => panic!("the paper's SMC has constant estimates"),
+    };
+    let mut sim = s.simulation();
+    let mut c = smc.build().unwrap();
+    sim.run(c.as_mut()).unwrap();
+    (0..2)
+        .map(|j| {
+            let surface = sim.log().internal_by_name("s", j).unwrap();
+            let inside: Vec<bool> = surface.iter().map(|x| x.abs() <= phi[j]).collect();
+            let share = inside.iter().filter(|&&b| b).count() as f64 / inside.len() as f64;
+            let (mut longest, mut run) = (0usize, 0usize);
+            for &b in &inside {
+                run = if b { run + 1 } else { 0 };
+                longest = longest.max(run);
+            }
+            (100.0 * share, longest as f64 * s.sim.period * 1e3)
+        })
+        .collect()
+}
+
+#[test]
+fn the_numbers_in_the_prose_agree_with_a_fresh_run() {
+    let twin = |c: &str, j| measure_of("paper", c, j, "error", "rms_rad");
+    let ideal = |c: &str, j| measure_of("paper-ideal", c, j, "error", "rms_rad");
+    let emax = |c: &str, j| measure_of("paper", c, j, "error", "max_abs_rad");
+    let mut claims = Vec::new();
+    // The SMC's sliding variables and the boundary layer.
+    let v = boundary_layer_visits();
+    claims.push(format!(
+        "|s| ≤ φ on {:.0} % (joint 1) and {:.0} % (joint 2) of the samples, for at most {:.0} ms \
+         and {:.0} ms at a time",
+        v[0].0, v[1].0, v[0].1, v[1].1
+    ));
+    // What the rig's imperfections change.
+    let changes: Vec<f64> = ["PD", "FLC", "SMC"]
+        .iter()
+        .flat_map(|c| (1..=2).map(move |j| (c, j)))
+        .map(|(c, j)| 100.0 * (twin(c, j) / ideal(c, j) - 1.0))
+        .collect();
+    let lo = changes.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = changes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    claims.push(format!("by {lo:+.1} % to {hi:+.1} %"));
+    claims.push(format!(
+        "{:.0} times smaller on joint 1 and {:.0} times smaller on joint 2",
+        twin("CTC", 1) / ideal("CTC", 1),
+        twin("CTC", 2) / ideal("CTC", 2)
+    ));
+    // Claim 1: FLC against PD.
+    let below = |a: f64, b: f64| 100.0 * (1.0 - a / b);
+    claims.push(format!(
+        "the FLC's RMS error is {:.0} % (joint 1) and {:.0} % (joint 2) below the PD's, and its \
+         maximum error is {:.0} % and {:.0} % below",
+        below(twin("FLC", 1), twin("PD", 1)),
+        below(twin("FLC", 2), twin("PD", 2)),
+        below(emax("FLC", 1), emax("PD", 1)),
+        below(emax("FLC", 2), emax("PD", 2)),
+    ));
+    // Claim 3: the CTC against the FLC.
+    let ratios = [
+        twin("FLC", 1) / twin("CTC", 1),
+        twin("FLC", 2) / twin("CTC", 2),
+    ];
+    let ctc_vs_flc = format!(
+        "{:.0}-{:.0} times",
+        ratios[0].min(ratios[1]),
+        ratios[0].max(ratios[1])
+    );
+    claims.push(format!("{ctc_vs_flc} below the FLC's"));
+    claims.push(format!("The CTC is {ctc_vs_flc} better"));
+    let mut wrong = missing("docs/reproduction.md", &claims);
+    wrong.extend(missing(
+        "README.md",
+        &[
+            format!(
+                "holds ({:.0}-{:.0} % lower)",
+                below(twin("FLC", 1), twin("PD", 1)).min(below(twin("FLC", 2), twin("PD", 2))),
+                below(twin("FLC", 1), twin("PD", 1)).max(below(twin("FLC", 2), twin("PD", 2)))
+            ),
+            format!("tracks {ctc_vs_flc} better"),
+        ],
+    ));
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
+
+/// The README's summary of the robustness study against the committed summary
+/// (`docs/results/robustness/lhs/summary.json`; rerunning the 2000 trials takes a minute and is
+/// `scripts/make-robustness.sh`'s job).
+#[test]
+fn the_robustness_summary_in_the_readme_agrees_with_the_study() {
+    let summary: Value =
+        serde_json::from_str(&read("docs/results/robustness/lhs/summary.json")).unwrap();
+    let comparisons = summary["comparisons"].as_array().unwrap();
+    // The share of trials in which `winner` has the smaller error than `other`, per joint
+    // and measure.
+    let wins = |winner: &str, other: &str| -> Vec<f64> {
+        comparisons
+            .iter()
+            .filter_map(|c| {
+                let n = c["n"].as_f64().unwrap();
+                if c["a"] == winner && c["b"] == other {
+                    Some(100.0 * c["a_better"].as_f64().unwrap() / n)
+                } else if c["b"] == winner && c["a"] == other {
+                    Some(100.0 * c["b_better"].as_f64().unwrap() / n)
+                } else {
+                    None
+                }
+            })
+            .collect()
+    };
+    let range = |v: &[f64]| {
+        (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    let (flc_lo, flc_hi) = range(&wins("FLC", "PD"));
+    let ctc: Vec<f64> = ["PD", "FLC", "SMC"]
+        .iter()
+        .flat_map(|o| wins("CTC", o))
+        .collect();
+    let (ctc_lo, _) = range(&ctc);
+    let smc = summary["controllers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "SMC")
+        .unwrap();
+    let claims = [
+        format!("the FLC beats the PD in {flc_lo:.0}-{flc_hi:.0} % of them"),
+        format!("the CTC beats every other controller in at least {ctc_lo:.1} %"),
+        format!(
+            "the SMC fails {:.0} % of them",
+            100.0 * smc["failure_rate"].as_f64().unwrap()
+        ),
+    ];
+    let mut wrong = missing("README.md", &claims);
+    // docs/robustness.md: the same comparisons per joint and measure, and the SMC's spread.
+    let pick = |winner: &str, other: &str, joint: u64, metric: &str| -> f64 {
+        let c = comparisons
+            .iter()
+            .find(|c| {
+                c["joint"] == joint
+                    && c["metric"] == metric
+                    && ((c["a"] == winner && c["b"] == other)
+                        || (c["b"] == winner && c["a"] == other))
+            })
+            .unwrap();
+        let side = if c["a"] == winner {
+            "a_better"
+        } else {
+            "b_better"
+        };
+        100.0 * c[side].as_f64().unwrap() / c["n"].as_f64().unwrap()
+    };
+    let band = |name: &str, joint: usize| -> f64 {
+        let c = summary["controllers"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap();
+        let r = &c["joints"][joint - 1]["rms_rad"];
+        r["p95"].as_f64().unwrap() - r["p5"].as_f64().unwrap()
+    };
+    wrong.extend(missing(
+        "docs/robustness.md",
+        &[
+            format!(
+                "on maximum error in {:.1} % and {:.1} %",
+                pick("FLC", "PD", 1, "max_abs_rad"),
+                pick("FLC", "PD", 2, "max_abs_rad")
+            ),
+            format!(
+                "than the SMC in {:.1} % (joint 1) and {:.1} % (joint 2)",
+                pick("CTC", "SMC", 1, "rms_rad"),
+                pick("CTC", "SMC", 2, "rms_rad")
+            ),
+            format!(
+                "{:.0} times as wide as the PD's on joint 1 and {:.1} times on joint 2",
+                band("SMC", 1) / band("PD", 1),
+                band("SMC", 2) / band("PD", 2)
+            ),
+        ],
+    ));
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }

@@ -32,6 +32,23 @@ fn paper_4rule_is_the_normalised_tanh_law_everywhere() {
     }
 }
 
+/// The shipped file needs no log space: its inputs are clamped to ±10, where the smallest
+/// firing strength is exp(-(10 + 1)²) = 3e-53 (far from underflow) and tanh(20) is 1 to
+/// double precision. MATLAB's direct arithmetic reproduces the law for every input as well.
+#[test]
+fn paper_4rule_is_exact_in_direct_arithmetic_too() {
+    let def = load("paper-4rule.fis").definition().clone();
+    let direct = Fis::with_path(def, fuzzytrack_fis::EvalPath::Direct).unwrap();
+    assert!(!direct.uses_log_space());
+    let mut rng = common::Rng::new(5);
+    for _ in 0..20_000 {
+        let x = rng.signed_log_uniform(1e-9, 1e4);
+        let y = rng.signed_log_uniform(1e-9, 1e4);
+        let want = -((2.0 * x).tanh() + (2.0 * y).tanh());
+        assert_abs_diff_eq!(eval(&direct, &[x, y]), want, epsilon = 1e-12);
+    }
+}
+
 #[test]
 fn paper_4rule_with_joint_gains_is_eq_25() {
     // u = a_u fis(a_ep e, a_ev ed) with the paper's joint-1 gains.

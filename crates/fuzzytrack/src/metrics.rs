@@ -20,9 +20,18 @@
 //! `RMS(u)`, `max |u|`, the fraction of samples whose requested command reaches the DAC
 //! limit, and the total variation `TV = sum |u_j - u_(j-1)|` [V] (chattering).
 //!
-//! Settling time of the initial error, over the whole run: the first sample time after which
-//! `|e|` stays within `max(fraction |e(0)|, floor)`; `None` when the last sample is still
-//! outside.
+//! Settling time of the initial error, from the start of the run to the end of the window
+//! (`t_end`: `window_end`, or the last sample): with the band `b = max(fraction |e(0)|, floor)`,
+//!
+//! ```text
+//! t_s = the first sample time after which |e| <= b on every sample up to t_end,
+//! settled  <=>  t_end - t_s >= hold                       (hold > 0, default 1 s)
+//! ```
+//!
+//! A run that enters the band for good less than `hold` before `t_end` is *not settled*
+//! (`None`); in particular one that is inside only on its last sample. The hold makes
+//! "settled" a statement about staying, not about where the record happens to stop: 1 s is
+//! a tenth of the paper's run and a hundred mechanical time constants of its joints (10 ms).
 
 use crate::sim::{Channel, Log};
 
@@ -37,16 +46,21 @@ pub struct MetricsConfig {
     pub settling_fraction: f64,
     /// Smallest settling band [rad].
     pub settling_floor: f64,
+    /// Time the error must stay inside the band, up to the end of the window, for the run to
+    /// count as settled [s]. Positive; default 1 s.
+    pub settling_hold: f64,
 }
 
 impl Default for MetricsConfig {
-    /// The paper's window (from 2 s), settling to 5 % of the initial error but at least 0.1°.
+    /// The paper's window (from 2 s), settling to 5 % of the initial error but at least 0.1°,
+    /// held for at least 1 s.
     fn default() -> Self {
         Self {
             window_start: 2.0,
             window_end: None,
             settling_fraction: 0.05,
             settling_floor: 0.1f64.to_radians(),
+            settling_hold: 1.0,
         }
     }
 }
@@ -71,6 +85,7 @@ impl MetricsConfig {
         }
         check::in_range("settling_fraction", self.settling_fraction, 0.0, 1.0)?;
         check::non_negative("settling_floor", self.settling_floor)?;
+        check::positive("settling_hold", self.settling_hold)?;
         Ok(())
     }
 }
@@ -88,7 +103,8 @@ pub struct ErrorMetrics {
     pub ise: f64,
     /// Integral of time times absolute error [rad s²].
     pub itae: f64,
-    /// Settling time of the initial error [s]; `None` if it never settles.
+    /// Settling time of the initial error [s]; `None` if it does not settle (see the module
+    /// doc: inside the band up to the end of the window, for at least the hold time).
     pub settling_time: Option<f64>,
 }
 
@@ -154,20 +170,24 @@ pub fn error_metrics(time: &[f64], e: &[f64], dt: f64, config: &MetricsConfig) -
     }
     let band = (config.settling_fraction * e.first().map_or(0.0, |e0| e0.abs()))
         .max(config.settling_floor);
-    m.settling_time = settling_time(time, e, band);
+    let end = window(time, 0.0, config.window_end).end;
+    m.settling_time = settling_time(&time[..end], &e[..end], band, config.settling_hold);
     m
 }
 
-/// First sample time after which `|e| <= band` holds to the end; `None` if the last sample is
-/// outside the band (or there are no samples).
+/// Settling time of `e` sampled at `time` into `|e| <= band`, held for at least `hold` [s]
+/// up to the last sample: the first sample time `t_s` after which every sample is inside the
+/// band, if `t_last - t_s >= hold`; `None` otherwise (also when the last sample is outside,
+/// or there are no samples).
 #[must_use]
-pub fn settling_time(time: &[f64], e: &[f64], band: f64) -> Option<f64> {
-    let last_out = e.iter().rposition(|x| x.abs() > band);
-    match last_out {
-        None => time.first().copied(),
-        Some(j) if j + 1 < e.len() => Some(time[j + 1]),
-        Some(_) => None,
-    }
+pub fn settling_time(time: &[f64], e: &[f64], band: f64, hold: f64) -> Option<f64> {
+    let n = time.len().min(e.len());
+    let (time, e) = (&time[..n], &e[..n]);
+    let first_in = e.iter().rposition(|x| x.abs() > band).map_or(0, |j| j + 1);
+    let t_s = *time.get(first_in)?;
+    let t_last = *time.last()?;
+    // The same tolerance as the window's for rounding of accumulated sample times.
+    (t_last - t_s >= hold - 1e-9).then_some(t_s)
 }
 
 /// Command measures over the configured window: `requested` is the controller output,

@@ -602,3 +602,97 @@ fn paper_scenario_controllers_compute_the_papers_laws() {
     assert_close(got["CTC"], [8.0 * m11, 8.0 * m12], 1e-12);
     assert_close(got["SMC"], [0.010039, 0.003], 1e-15);
 }
+
+// ---------------------------------------------------------------------------------------------
+// The trait around the laws.
+
+#[test]
+fn a_boxed_controller_forwards_every_method() {
+    let mut direct = smc_constant(0.5);
+    let mut boxed: Box<dyn Controller> = Box::new(smc_constant(0.5));
+    // Through the `impl Controller for Box<C>`, not through `dyn Controller`.
+    fn via<C: Controller + ?Sized>(c: &mut C, s: &Sample) -> ([f64; 2], [f64; 2]) {
+        let mut u = [0.0; 2];
+        c.update(&s.input(), &mut u);
+        let mut internals = [0.0; 2];
+        c.internals(&mut internals);
+        (u, internals)
+    }
+    let s = smc_sample();
+    assert_eq!(via(&mut boxed, &s), via(&mut direct, &s));
+    assert_eq!(via(&mut boxed, &s), via(&mut direct, &s));
+    assert_eq!(Controller::name(&boxed), "SMC");
+    assert_eq!(Controller::dof(&boxed), 2);
+    assert_eq!(Controller::internal_names(&boxed), ["s"]);
+    Controller::reset(&mut boxed);
+    direct.reset();
+    assert_eq!(via(&mut boxed, &s), via(&mut direct, &s));
+    assert_close(via(&mut boxed, &s).1, [0.104, 0.0444], 1e-15);
+}
+
+#[test]
+fn laws_without_internal_signals_log_none() {
+    let mut controllers: Vec<Box<dyn Controller>> = vec![
+        Box::new(Pd::new(PdGains::paper()).unwrap()),
+        Box::new(Ctc::new(CtcGains::paper(), round_arm(0.0)).unwrap()),
+        Box::new(PdGravity::new(PdGains::paper(), round_arm(9.81)).unwrap()),
+    ];
+    for c in &mut controllers {
+        assert!(c.internal_names().is_empty(), "{}", c.name());
+        let mut out = [7.0; 2];
+        c.internals(&mut out);
+        assert_eq!(out, [7.0; 2], "{} wrote internals", c.name());
+        c.reset();
+    }
+    assert_eq!(controllers[1].name(), "CTC");
+    assert_eq!(Flc::new(FlcGains::paper()).unwrap().name(), "FLC");
+    assert_eq!(smc_constant(0.5).name(), "SMC");
+    assert_eq!(smc_constant(0.5).dof(), 2);
+}
+
+#[test]
+fn the_input_knows_its_joint_count_and_errors() {
+    let s = Sample::with_errors([0.1, 0.2], [1.0, 2.0], [0.5, -0.25], [3.0, -4.0]);
+    let input = s.input();
+    assert_eq!(input.dof(), 2);
+    assert!((input.e(0) - 0.5).abs() < 1e-15 && (input.e(1) + 0.25).abs() < 1e-15);
+    assert!((input.ed(0) - 3.0).abs() < 1e-15 && (input.ed(1) + 4.0).abs() < 1e-15);
+}
+
+#[test]
+fn gains_are_checked_for_count_and_finiteness() {
+    let err = Pd::new(PdGains {
+        kp: vec![1.0, 2.0],
+        kd: vec![1.0],
+    })
+    .unwrap_err();
+    assert_eq!(err.key, "kd");
+    let err = Pd::new(PdGains {
+        kp: vec![],
+        kd: vec![],
+    })
+    .unwrap_err();
+    assert_eq!(err.key, "kp");
+    let err = Pd::new(PdGains {
+        kp: vec![1.0, f64::NAN],
+        kd: vec![1.0, 1.0],
+    })
+    .unwrap_err();
+    assert!(err.key.starts_with("kp"), "{}", err.key);
+    let err = Ctc::new(
+        CtcGains {
+            kp: vec![1.0],
+            kv: vec![1.0],
+        },
+        round_arm(0.0),
+    )
+    .unwrap_err();
+    assert_eq!(err.key, "kp");
+    let err = Flc::new(FlcGains {
+        a_u: vec![1.0],
+        a_ep: vec![1.0, 2.0],
+        a_ev: vec![1.0],
+    })
+    .unwrap_err();
+    assert_eq!(err.key, "a_ep");
+}

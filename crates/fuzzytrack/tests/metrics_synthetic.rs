@@ -15,6 +15,7 @@ fn error_measures_of_a_square_wave_by_hand() {
         window_end: None,
         settling_fraction: 0.5,
         settling_floor: 0.0,
+        settling_hold: 1.0,
     };
     let m = error_metrics(&time, &e, dt, &cfg);
     // Window t >= 2: samples k = 4..9, six samples of |e| = 0.2.
@@ -50,13 +51,90 @@ fn rms_of_a_ramp_by_hand() {
 }
 
 #[test]
-fn settling_time_is_the_last_exit_from_the_band() {
+fn settling_time_is_the_last_entry_into_the_band() {
     let time = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
-    // Enters the band at 2, leaves at 3, re-enters for good at 4.
+    // Enters the band at 2, leaves at 3, re-enters for good at 4; the record ends at 5.
     let e = [1.0, 0.5, 0.05, 0.2, 0.05, 0.01];
-    assert_eq!(settling_time(&time, &e, 0.1), Some(4.0));
-    assert_eq!(settling_time(&time, &e, 2.0), Some(0.0));
-    assert_eq!(settling_time(&time, &[1.0, 1.0], 0.1), None);
+    assert_eq!(settling_time(&time, &e, 0.1, 1.0), Some(4.0));
+    assert_eq!(settling_time(&time, &e, 2.0, 1.0), Some(0.0));
+    assert_eq!(settling_time(&time, &[1.0; 6], 0.1, 1.0), None);
+    assert_eq!(settling_time(&[], &[], 0.1, 1.0), None);
+}
+
+#[test]
+fn settled_means_inside_for_at_least_the_hold_before_the_end() {
+    // 10 s at 0.1 s: outside (|e| = 1) until t_in, inside (0.01) from t_in on.
+    let time: Vec<f64> = (0..=100).map(|k| f64::from(k) * 0.1).collect();
+    let signal = |t_in: f64| -> Vec<f64> {
+        time.iter()
+            .map(|&t| if t < t_in - 1e-9 { 1.0 } else { 0.01 })
+            .collect()
+    };
+    // Inside only on the last sample: not settled, whatever the hold.
+    assert_eq!(settling_time(&time, &signal(10.0), 0.1, 1.0), None);
+    assert_eq!(settling_time(&time, &signal(10.0), 0.1, 0.05), None);
+    // Inside for the last 0.5 s: not settled with the 1 s hold, settled with a 0.5 s one.
+    assert_eq!(settling_time(&time, &signal(9.5), 0.1, 1.0), None);
+    assert_eq!(settling_time(&time, &signal(9.5), 0.1, 0.5), Some(time[95]));
+    // Inside for exactly the hold (t_s = 9 s, end 10 s): settled at 9 s.
+    assert_eq!(settling_time(&time, &signal(9.0), 0.1, 1.0), Some(time[90]));
+    assert_eq!(settling_time(&time, &signal(8.9), 0.1, 1.0), Some(time[89]));
+    // Through error_metrics, with the default 1 s hold.
+    let cfg = MetricsConfig {
+        window_start: 0.0,
+        settling_fraction: 0.05,
+        settling_floor: 0.0,
+        ..MetricsConfig::default()
+    };
+    assert_eq!(cfg.settling_hold, 1.0);
+    let m = |e: &[f64], c: &MetricsConfig| error_metrics(&time, e, 0.1, c).settling_time;
+    assert_eq!(m(&signal(9.5), &cfg), None);
+    assert_eq!(m(&signal(3.0), &cfg), Some(time[30]));
+    let short = MetricsConfig {
+        settling_hold: 0.4,
+        ..cfg
+    };
+    assert_eq!(m(&signal(9.5), &short), Some(time[95]));
+}
+
+#[test]
+fn settling_ends_with_the_window() {
+    // Inside from 2 s to 5 s, outside again from 6 s on.
+    let time: Vec<f64> = (0..=100).map(|k| f64::from(k) * 0.1).collect();
+    let e: Vec<f64> = time
+        .iter()
+        .map(|&t| {
+            if (2.0 - 1e-9..6.0 - 1e-9).contains(&t) {
+                0.01
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let cfg = MetricsConfig {
+        window_start: 0.0,
+        window_end: None,
+        settling_fraction: 0.05,
+        settling_floor: 0.0,
+        settling_hold: 1.0,
+    };
+    // Over the whole run it leaves the band again: not settled.
+    assert_eq!(error_metrics(&time, &e, 0.1, &cfg).settling_time, None);
+    // Over a window that ends at 5 s it stayed from 2 s to the end, 3 s: settled at 2 s.
+    let to5 = MetricsConfig {
+        window_end: Some(5.0),
+        ..cfg
+    };
+    assert_eq!(
+        error_metrics(&time, &e, 0.1, &to5).settling_time,
+        Some(time[20])
+    );
+    // A window ending at 2.5 s leaves it only half a second: not settled.
+    let to25 = MetricsConfig {
+        window_end: Some(2.5),
+        ..cfg
+    };
+    assert_eq!(error_metrics(&time, &e, 0.1, &to25).settling_time, None);
 }
 
 #[test]
@@ -95,6 +173,7 @@ fn the_window_includes_both_ends_despite_accumulated_rounding() {
         window_end: Some(2.5),
         settling_fraction: 0.05,
         settling_floor: 0.0,
+        settling_hold: 1.0,
     };
     let m = error_metrics(&time, &e, 0.1, &cfg);
     assert_eq!(m.max_abs, 1.0);
@@ -141,9 +220,9 @@ fn rms_divides_by_the_sample_count_not_the_period() {
 
 #[test]
 fn settling_band_is_a_fraction_of_the_initial_error_with_a_floor() {
-    let time = [0.0, 1.0, 2.0, 3.0];
-    // |e(0)| = 2: 10 % is a band of 0.2.
-    let e = [-2.0, 0.5, 0.3, 0.15];
+    let time = [0.0, 1.0, 2.0, 3.0, 4.0];
+    // |e(0)| = 2: 10 % is a band of 0.2, entered at 3 s and held to the end (1 s).
+    let e = [-2.0, 0.5, 0.3, 0.15, 0.1];
     let frac = MetricsConfig {
         window_start: 0.0,
         settling_fraction: 0.1,
@@ -235,6 +314,13 @@ fn metrics_config_validation_names_the_setting() {
             ..d
         }),
         "settling_floor"
+    );
+    assert_eq!(
+        key(MetricsConfig {
+            settling_hold: 0.0,
+            ..d
+        }),
+        "settling_hold"
     );
     // The paper's defaults: from 2 s, 5 % of e(0), at least 0.1 deg.
     assert_eq!(d.window_start, 2.0);

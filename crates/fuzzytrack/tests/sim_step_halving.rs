@@ -1,12 +1,15 @@
 //! The default integration step (RK4, four steps per 1 ms period) is fine enough: halving it
-//! changes the reported measures of the paper's experiment by less than 1e-6 rad.
+//! changes the error measures of the paper's experiment (RMS and maximum error of the true and
+//! of the measured angle, every joint, every controller) by less than 1e-8 rad on the full
+//! twin, for each of the noise seeds 1 to 12.
 //!
 //! One exception, explained and demonstrated below: with the paper's gains the computed-torque
 //! controller is a sampled high-gain relay (`K_p = 8e6`), and on the idealised rig (exact
-//! sensors, no quantisation) its closed loop is chaotic. Its maximum error then moves by about
-//! 1e-6 rad (0.5 % of its value) for *any* change of the trajectory, however small, including a
-//! change of the step; no step size makes it converge. On the full twin the ADC's quantisation
-//! flattens that sensitivity and the 1e-6 rad bound holds for all four controllers.
+//! sensors, no quantisation) its closed loop is chaotic. Its measures then move by a few 1e-6
+//! rad (about 1 % of its maximum error) for *any* change of the trajectory, however small,
+//! including a change of the step; no step size makes them converge. On the full twin the
+//! ADC's quantisation flattens that sensitivity. And one step per period is not enough for
+//! that relay: it moves the CTC's measures by 1e-4 rad, while the other three converge.
 
 use fuzzytrack::metrics;
 use fuzzytrack::scenario::Scenario;
@@ -67,19 +70,41 @@ fn the_default_step_is_a_quarter_millisecond() {
 }
 
 #[test]
-fn halving_the_step_changes_the_twin_measures_by_less_than_1e_6_rad() {
-    let s = Scenario::paper();
-    for (name, d) in changes(&s, &halved(&s)) {
-        assert!(d < 1e-6, "{name}: a measure changes by {d:e} rad");
+fn halving_the_step_changes_the_twin_measures_by_less_than_1e_8_rad_for_seeds_1_to_12() {
+    for seed in 1..=12 {
+        let mut s = Scenario::paper();
+        s.sim.seed = seed;
+        for (name, d) in changes(&s, &halved(&s)) {
+            assert!(
+                d < 1e-8,
+                "seed {seed}, {name}: a measure changes by {d:e} rad"
+            );
+        }
     }
 }
 
 #[test]
-fn halving_the_step_changes_the_ideal_measures_by_less_than_1e_6_rad_except_chaotic_ctc() {
+fn halving_the_step_changes_the_ideal_measures_by_less_than_1e_9_rad_except_chaotic_ctc() {
     let s = Scenario::paper().idealised();
     for (name, d) in changes(&s, &halved(&s)) {
-        let bound = if name == "CTC" { 1e-5 } else { 1e-6 };
+        let bound = if name == "CTC" { 1e-5 } else { 1e-9 };
         assert!(d < bound, "{name}: a measure changes by {d:e} rad");
+    }
+}
+
+/// One RK4 step per period is too coarse for the relay-like CTC on the twin (its chattering
+/// crosses the steep friction curve at zero speed, and a small integration error flips an
+/// ADC count), but not for the three other laws.
+#[test]
+fn one_step_per_period_is_too_coarse_for_the_ctc_only() {
+    let mut one = Scenario::paper();
+    one.sim.substeps = 1;
+    for (name, d) in changes(&one, &halved(&one)) {
+        if name == "CTC" {
+            assert!(d > 1e-5, "CTC: only {d:e} rad");
+        } else {
+            assert!(d < 1e-7, "{name}: a measure changes by {d:e} rad");
+        }
     }
 }
 

@@ -8,8 +8,9 @@ use crate::output::OutputDir;
 use crate::report::{self, RunResult};
 use crate::{CliError, RunOptions, plot, term};
 
-/// Runs the comparison and writes its outputs.
-pub fn run(opts: &RunOptions, figures: bool) -> Result<ExitCode, CliError> {
+/// Runs the comparison and writes its outputs; with `digits`, also the perturbed runs that
+/// say how many digits of each measure the model supports.
+pub fn run(opts: &RunOptions, figures: bool, digits: bool) -> Result<ExitCode, CliError> {
     let scenario = super::scenario_for(opts)?;
     let controllers: Vec<_> = scenario.controllers.iter().collect();
     crate::budget::check_runs(
@@ -32,7 +33,11 @@ pub fn run(opts: &RunOptions, figures: bool) -> Result<ExitCode, CliError> {
         scenario.origin,
         if opts.ideal { ", idealised rig" } else { "" }
     ));
-    let runs = report::run_all(&scenario, &controllers);
+    let mut runs = report::run_all(&scenario, &controllers);
+    if digits {
+        term::note("fuzzytrack: rerunning under perturbations for --digits");
+        report::add_spreads(&scenario, &mut runs);
+    }
     for r in &runs {
         let status = if r.outcome.is_completed() {
             r.outcome.to_string()
@@ -111,51 +116,12 @@ pub fn write_outputs(
             report::write_timeseries_csv(w, scenario, &r.log)
         })?;
         if figures {
-            out.write(
-                &format!("figures/tracking-{}.svg", r.name),
-                plot::tracking(r, &scenario.name)?.as_bytes(),
-            )?;
+            write_run_figures(out, scenario, r)?;
         }
         Ok(())
     })?;
     if figures {
-        let all: Vec<&RunResult> = runs.iter().collect();
-        if let Some(svg) = plot::internal_signal(
-            &all,
-            "s",
-            "Sliding surfaces s = ed + c1 e + c2 ∫e",
-            "s [rad/s]",
-        )? {
-            out.write("figures/sliding-surfaces.svg", svg.as_bytes())?;
-        }
-        if runs.len() > 1 {
-            out.write(
-                "figures/rms.svg",
-                plot::bars(
-                    runs,
-                    |m| m.error.rms,
-                    &format!(
-                        "RMS tracking error from t = {} s",
-                        scenario.metrics.window_start
-                    ),
-                    "RMS error [rad]",
-                )?
-                .as_bytes(),
-            )?;
-            out.write(
-                "figures/emax.svg",
-                plot::bars(
-                    runs,
-                    |m| m.error.max_abs,
-                    &format!(
-                        "Maximum tracking error from t = {} s",
-                        scenario.metrics.window_start
-                    ),
-                    "max |e| [rad]",
-                )?
-                .as_bytes(),
-            )?;
-        }
+        write_figures(out, scenario, runs)?;
     }
     Ok(())
 }
@@ -192,4 +158,79 @@ fn on_every_core<T: Sync>(
     });
     results.sort_by_key(|(i, _)| *i);
     results.into_iter().try_for_each(|(_, r)| r)
+}
+
+/// The figures of one run (see [`plot`]): tracking and commands.
+fn write_run_figures(
+    out: &OutputDir,
+    scenario: &fuzzytrack::scenario::Scenario,
+    r: &RunResult,
+) -> anyhow::Result<()> {
+    let window = scenario.metrics.window_start;
+    let limits = scenario.command_limits();
+    let unit = report::command_unit(scenario);
+    out.write(
+        &format!("figures/tracking-{}.svg", r.name),
+        plot::tracking(r, &scenario.name, window)?.as_bytes(),
+    )?;
+    out.write(
+        &format!("figures/command-{}.svg", r.name),
+        plot::command(r, &scenario.name, window, &limits, unit)?.as_bytes(),
+    )?;
+    Ok(())
+}
+
+/// The figures of all runs together (see [`plot`]): sliding surfaces and bars.
+fn write_figures(
+    out: &OutputDir,
+    scenario: &fuzzytrack::scenario::Scenario,
+    runs: &[RunResult],
+) -> Result<(), CliError> {
+    let window = scenario.metrics.window_start;
+    let all: Vec<&RunResult> = runs.iter().collect();
+    let bands: Vec<Option<Vec<f64>>> = runs
+        .iter()
+        .map(|r| boundary_layer(scenario, &r.name))
+        .collect();
+    if let Some(svg) = plot::internal_signal(
+        &all,
+        &bands,
+        "s",
+        "Sliding surfaces s = ed + c1 e + c2 ∫e",
+        "s [rad/s]",
+        window,
+    )? {
+        out.write("figures/sliding-surfaces.svg", svg.as_bytes())?;
+    }
+    if runs.len() > 1 {
+        let bars = |value: fn(&fuzzytrack::metrics::JointMetrics) -> f64, what: &str, y: &str| {
+            plot::bars(runs, value, &format!("{what} from t = {window} s"), y)
+        };
+        out.write(
+            "figures/rms.svg",
+            bars(|m| m.error.rms, "RMS tracking error", "RMS error [rad]")?.as_bytes(),
+        )?;
+        out.write(
+            "figures/emax.svg",
+            bars(
+                |m| m.error.max_abs,
+                "Maximum tracking error",
+                "max |e| [rad]",
+            )?
+            .as_bytes(),
+        )?;
+    }
+    Ok(())
+}
+
+/// The boundary layer `phi` per joint of the scenario's controller `name`, if it is a
+/// sliding-mode controller.
+fn boundary_layer(scenario: &fuzzytrack::scenario::Scenario, name: &str) -> Option<Vec<f64>> {
+    use fuzzytrack::scenario::ControllerSpec;
+    match &scenario.controller(name)?.spec {
+        ControllerSpec::SmcConstant(g, ..) | ControllerSpec::SmcModel(g, ..) => {
+            Some(g.boundary_layer.clone())
+        }
+        _ => None,
+    }
 }

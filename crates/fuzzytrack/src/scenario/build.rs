@@ -480,6 +480,7 @@ pub(super) fn metrics(m: &MetricsSection) -> Result<MetricsConfig, ParamError> {
         window_end: m.window_end,
         settling_fraction: m.settling_fraction,
         settling_floor: m.settling_floor_deg.to_radians(),
+        settling_hold: m.settling_hold,
     };
     c.validate().map_err(|e| e.within("metrics"))?;
     Ok(c)

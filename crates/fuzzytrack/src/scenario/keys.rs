@@ -845,6 +845,13 @@ pub const METRICS: Section = Section {
             "deg",
             "smallest settling band",
         ),
+        opt(
+            "settling_hold",
+            Ty::Num,
+            "s",
+            "1",
+            "time inside the band, before the end of the window, for a run to count as settled",
+        ),
     ],
     tag: None,
 };

@@ -16,7 +16,7 @@
 //! [trajectory.all] / [[trajectory.joint]]   kind = "cubic" | "quintic" | "lspb" |
 //!                 "sinusoid" | "constant"
 //! [initial]       q_deg, qd_deg_s
-//! [metrics]       window_start, window_end, settling_fraction, settling_floor_deg
+//! [metrics]       window_start, window_end, settling_fraction, settling_floor_deg, settling_hold
 //! [[controller]]  kind = "pd" | "flc" | "ctc" | "smc", gains, name
 //! [safety]        optional: the safety supervisor's limits (see [`safety`])
 //! ```

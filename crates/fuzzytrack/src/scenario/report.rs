@@ -27,6 +27,10 @@ pub struct RunResult {
     pub log: Log,
     /// Wall-clock time of the simulation [s].
     pub wall_seconds: f64,
+    /// Per joint, the relative spread of each measure under perturbations the model cannot
+    /// resolve ([`add_spreads`], `compare --digits`, see [`crate::study::digits`]); `None`
+    /// unless asked for.
+    pub spread: Option<Vec<JointMetrics>>,
 }
 
 /// Runs the given controllers of `scenario`, in parallel (one thread per controller, at most
@@ -148,6 +152,21 @@ fn run_controller_with(
         metrics,
         log: sim.log().clone(),
         wall_seconds,
+        spread: None,
+    }
+}
+
+/// Fills in every run's [`RunResult::spread`]: reruns `scenario` under each perturbation of
+/// [`crate::study::digits`] (in parallel) and compares the measures with `runs`, which must
+/// be the scenario's controllers in order.
+pub fn add_spreads(scenario: &Scenario, runs: &mut [RunResult]) {
+    let nominal: Vec<(bool, Vec<JointMetrics>)> = runs
+        .iter()
+        .map(|r| (r.outcome.is_completed(), r.metrics.clone()))
+        .collect();
+    let spreads = crate::study::digits::spreads(scenario, &nominal);
+    for (r, s) in runs.iter_mut().zip(spreads) {
+        r.spread = Some(s);
     }
 }
 
@@ -325,6 +344,21 @@ pub struct JointResult {
     pub measured_error: ErrorResult,
     /// The command.
     pub command: CommandResult,
+    /// With `compare --digits`: the largest relative change of each measure above under
+    /// perturbations the model cannot resolve (same keys; see [`crate::study::digits`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub relative_spread: Option<SpreadResult>,
+}
+
+/// The relative spreads of one joint's measures.
+#[derive(Serialize)]
+pub struct SpreadResult {
+    /// Of the true-angle error measures.
+    pub error: ErrorResult,
+    /// Of the measured-angle error measures.
+    pub measured_error: ErrorResult,
+    /// Of the command measures.
+    pub command: CommandResult,
 }
 
 /// Builds `results.json` from the runs.
@@ -366,6 +400,11 @@ pub fn results(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> Results 
                         error: (&m.error).into(),
                         measured_error: (&m.measured_error).into(),
                         command: (&m.command).into(),
+                        relative_spread: r.spread.as_ref().map(|s| SpreadResult {
+                            error: (&s[i].error).into(),
+                            measured_error: (&s[i].measured_error).into(),
+                            command: (&s[i].command).into(),
+                        }),
                     })
                     .collect(),
             })

@@ -561,6 +561,13 @@ pub struct MetricsSection {
     pub settling_fraction: f64,
     /// [°]
     pub settling_floor_deg: f64,
+    /// [s]; optional, default 1 s.
+    #[serde(default = "default_settling_hold")]
+    pub settling_hold: f64,
+}
+
+fn default_settling_hold() -> f64 {
+    crate::metrics::MetricsConfig::default().settling_hold
 }
 
 /// Where a model-based controller's model comes from.

@@ -34,6 +34,7 @@
 //! [`run`] (parallel execution).
 
 pub mod apply;
+pub mod digits;
 pub mod results;
 pub mod run;
 pub mod sample;

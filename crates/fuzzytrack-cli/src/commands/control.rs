@@ -249,6 +249,7 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
         metrics,
         log,
         wall_seconds: ran.wall_seconds,
+        spread: None,
     }];
     let mut results =
         serde_json::to_value(report::results(&s, a.run.ideal, &runs)).context("results")?;

@@ -62,6 +62,31 @@ fn settling_time_is_the_last_entry_into_the_band() {
 }
 
 #[test]
+fn the_band_is_closed_a_sample_on_its_edge_is_inside() {
+    // The module's definition is |e| <= b: a sample exactly on the band (0.25 and 1.0
+    // are exact in binary) counts as inside, one just above does not.
+    let time = [0.0, 1.0, 2.0, 3.0];
+    assert_eq!(
+        settling_time(&time, &[1.0, 0.25, 0.25, -0.25], 0.25, 1.0),
+        Some(1.0)
+    );
+    assert_eq!(
+        settling_time(&time, &[1.0, 0.26, 0.25, 0.0], 0.25, 1.0),
+        Some(2.0)
+    );
+    // Through error_metrics: band = fraction |e(0)| = 0.25 * 1.0, the floor below it.
+    let cfg = MetricsConfig {
+        window_start: 0.0,
+        window_end: None,
+        settling_fraction: 0.25,
+        settling_floor: 0.0,
+        settling_hold: 1.0,
+    };
+    let m = error_metrics(&time, &[1.0, 0.25, -0.25, 0.25], 1.0, &cfg);
+    assert_eq!(m.settling_time, Some(1.0));
+}
+
+#[test]
 fn settled_means_inside_for_at_least_the_hold_before_the_end() {
     // 10 s at 0.1 s: outside (|e| = 1) until t_in, inside (0.01) from t_in on.
     let time: Vec<f64> = (0..=100).map(|k| f64::from(k) * 0.1).collect();

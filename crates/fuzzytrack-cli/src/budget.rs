@@ -277,6 +277,7 @@ fn run_threads() -> usize {
 
 /// Checks that running `controllers` of `scenario` (as `compare`, `run` and `run --trial`
 /// do) fits the memory limit, and warns of large time series when `files` are written.
+/// `one_at_a_time` gives the command that runs only the named controller, for the ways out.
 ///
 /// # Errors
 /// Bad input, with the estimate and the ways out, when it does not fit.
@@ -285,16 +286,11 @@ pub fn check_runs(
     controllers: &[&NamedController],
     files: bool,
     max_memory: Option<&str>,
+    one_at_a_time: &dyn Fn(&str) -> String,
 ) -> Result<(), CliError> {
     let limit = limit(max_memory)?;
-    let dof = scenario.rig.dof();
     let samples = scenario.sim.samples();
-    let logs: Vec<u64> = controllers
-        .iter()
-        .map(|c| Log::bytes_for(dof, samples, internals(c)))
-        .collect();
-    let threads = run_threads();
-    let need = peak_kept(&logs, threads);
+    let (need, logs) = runs_need(scenario, controllers);
     if need > limit.bytes {
         let mut ways = WaysOut(Vec::new());
         sim_ways(
@@ -311,14 +307,9 @@ pub fn check_runs(
                 .map(|(i, b)| (i, 2 * b))
                 .unwrap_or((0, 0));
             if one <= limit.bytes {
-                let scenario_arg = if let Some(name) = scenario.origin.strip_prefix("builtin:") {
-                    name.to_owned()
-                } else {
-                    scenario.origin.clone()
-                };
                 ways.0.push(format!(
-                    "one controller at a time, e.g. fuzzytrack run --controller {} {scenario_arg}",
-                    controllers[i].name
+                    "one controller at a time, e.g. {}",
+                    one_at_a_time(&controllers[i].name)
                 ));
             }
         }
@@ -332,26 +323,64 @@ pub fn check_runs(
         return Err(refuse(scenario, need, &what, &limit, &ways));
     }
     if files {
-        let values: u64 = controllers
-            .iter()
-            .map(|c| 1 + ((fuzzytrack::sim::Channel::ALL.len() + internals(c)) * dof) as u64)
-            .sum();
-        let csv = values * (samples as u64 + 1) * CSV_BYTES_PER_VALUE;
+        let csv = csv_bytes(scenario, controllers);
         if csv > CSV_WARN {
             term::note(&format!(
-                "warning: this will write about {} of time series (timeseries-*.csv); --no-files writes none",
+                "{} this will write about {} of time series (timeseries-*.csv); --no-files writes none",
+                term::yellow("warning:"),
                 human(csv)
             ));
         }
     }
     if need > limit.bytes / 2 {
         term::note(&format!(
-            "warning: this will use about {} of memory (the limit is {})",
+            "{} this will use about {} of memory (the limit is {})",
+            term::yellow("warning:"),
             human(need),
             human(limit.bytes)
         ));
     }
     Ok(())
+}
+
+/// The memory of running `controllers` of `scenario` as `compare` does, and each run's log
+/// [bytes].
+fn runs_need(scenario: &Scenario, controllers: &[&NamedController]) -> (u64, Vec<u64>) {
+    let dof = scenario.rig.dof();
+    let samples = scenario.sim.samples();
+    let logs: Vec<u64> = controllers
+        .iter()
+        .map(|c| Log::bytes_for(dof, samples, internals(c)))
+        .collect();
+    (peak_kept(&logs, run_threads()), logs)
+}
+
+/// The estimated size of the time series of `controllers` [bytes].
+fn csv_bytes(scenario: &Scenario, controllers: &[&NamedController]) -> u64 {
+    let dof = scenario.rig.dof();
+    let values: u64 = controllers
+        .iter()
+        .map(|c| 1 + ((fuzzytrack::sim::Channel::ALL.len() + internals(c)) * dof) as u64)
+        .sum();
+    values * (scenario.sim.samples() as u64 + 1) * CSV_BYTES_PER_VALUE
+}
+
+/// `compare`'s memory and time series for a person, against the limit in force:
+/// `about 52.1 MiB of memory (the limit is 7.8 GiB, ...) and 12.3 MiB of time series`.
+///
+/// # Errors
+/// Bad input when the limit set is not a size.
+pub fn describe_compare(scenario: &Scenario) -> Result<String, CliError> {
+    let limit = limit(None)?;
+    let all: Vec<&NamedController> = scenario.controllers.iter().collect();
+    let (need, _) = runs_need(scenario, &all);
+    Ok(format!(
+        "about {} of memory (the limit is {}, {}) and {} of time series",
+        human(need),
+        human(limit.bytes),
+        limit.from,
+        human(csv_bytes(scenario, &all))
+    ))
 }
 
 /// Checks that a study of `scenario` on `threads` threads (one log each) fits the limit.

@@ -140,6 +140,10 @@ struct RunArgs {
     /// With --trial: the study's seed, if `sweep --seed` changed it.
     #[arg(long, value_name = "S", requires = "trial")]
     seed: Option<u64>,
+    /// With --trial: the study folder `sweep` wrote; its trials, sampling, seed and scenario
+    /// (checked by its SHA-256) are replayed. SCENARIO is then optional.
+    #[arg(long, value_name = "DIR", requires = "trial", conflicts_with_all = ["trials", "seed"])]
+    study: Option<PathBuf>,
     #[command(flatten)]
     run: RunOptions,
 }
@@ -170,9 +174,16 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Compare(a) => commands::compare::run(&a.run, !a.no_figures, a.digits),
         Command::Run(a) => match a.trial {
-            Some(k) => {
-                commands::run::run_trial(k, a.controller.as_deref(), a.trials, a.seed, &a.run)
-            }
+            Some(trial) => commands::run::run_trial(
+                &commands::run::TrialArgs {
+                    trial,
+                    controller: a.controller.as_deref(),
+                    trials: a.trials,
+                    seed: a.seed,
+                    study: a.study.as_deref(),
+                },
+                &a.run,
+            ),
             None => commands::run::run(a.controller.as_deref().unwrap_or_default(), &a.run),
         },
         Command::Sweep(a) => commands::sweep::run(&a),

@@ -17,6 +17,15 @@ pub fn red(text: &str) -> String {
     }
 }
 
+/// `text` in bold yellow on a colour terminal.
+pub fn yellow(text: &str) -> String {
+    if color_stderr() {
+        format!("\x1b[1;33m{text}\x1b[0m")
+    } else {
+        text.to_owned()
+    }
+}
+
 /// Writes `text` to stdout. A closed pipe is not an error: the reader has what it wanted.
 pub fn print_stdout(text: &str) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();

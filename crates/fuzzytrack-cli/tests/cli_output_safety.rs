@@ -96,7 +96,9 @@ fn commands(dir: &Path, out: &str) -> Vec<(&'static str, Vec<String>)> {
         ),
         (
             "run --trial",
-            v(&["run", "--trial", "1", "study.toml", "--out", out, "--force"]),
+            v(&[
+                "run", "--trial", "1", "--study", "shard", "--out", out, "--force",
+            ]),
         ),
         (
             "fis plot",

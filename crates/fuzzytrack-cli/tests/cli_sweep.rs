@@ -311,17 +311,25 @@ fn shards_merge_into_the_single_run_and_bad_merges_are_refused() {
     );
     // A shard still running (journal, no results).
     std::fs::rename(shard(2).join("results.csv"), shard(2).join("journal.csv")).unwrap();
-    let o = merge(&[shard(1), shard(2), shard(3)]);
+    // Named relative to the folder merge runs in, as a user types them.
+    let o = bin()
+        .args([
+            "merge", "shard1", "shard2", "shard3", "--out", "m2", "--force",
+        ])
+        .current_dir(d)
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
     assert!(
-        stderr(&o).contains("shard 2/3 is incomplete (3 of 3 trials in its journal)")
-            && stderr(&o).contains("--resume"),
-        "{}",
-        stderr(&o)
+        err.contains("shard 2/3 is incomplete (3 of 3 trials in its journal)"),
+        "{err}"
     );
-    // Resuming that shard completes it, and the merge then equals the single run.
-    let o = sweep(&s, &shard(2), &["--resume"]);
+    // The command it prints completes that shard, run as printed in that folder; the merge
+    // then equals the single run.
+    let o = run_hint(&err, "finish it with ", d);
     assert!(o.status.success(), "{}", stderr(&o));
+    assert!(shard(2).join("results.csv").exists());
     let o = merge(&[shard(1), shard(2), shard(3)]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert_same_folder(&single, &d.join("m2"));
@@ -364,6 +372,55 @@ fn a_changed_study_is_not_resumed() {
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
+/// The rows of trial `k` in a study's `results.csv`, as text.
+fn trial_rows(csv: &str, k: usize) -> String {
+    csv.lines()
+        .skip(1)
+        .filter(|l| l.split(',').next() == Some(&k.to_string()))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+/// The body of a replay's `trial.csv` (its header is the study's).
+fn replay_rows(dir: &Path, study: &Path) -> String {
+    let replay = std::fs::read_to_string(dir.join("trial.csv")).unwrap();
+    let csv = std::fs::read_to_string(study.join("results.csv")).unwrap();
+    let (header, body) = replay.split_once('\n').unwrap();
+    assert_eq!(header, csv.lines().next().unwrap(), "the study's columns");
+    body.to_owned()
+}
+
+/// The command a message gives between backquotes after `after`, run by a shell in `cwd` with
+/// the binary under test as `fuzzytrack`: a hint has to work as printed.
+fn run_hint(message: &str, after: &str, cwd: &Path) -> Output {
+    let at = message
+        .find(after)
+        .unwrap_or_else(|| panic!("no {after:?} in {message}"))
+        + after.len();
+    let rest = &message[at..];
+    let cmd = match rest.strip_prefix('`') {
+        Some(quoted) => quoted.split('`').next().unwrap(),
+        None => rest.lines().next().unwrap().trim_end(),
+    };
+    assert!(cmd.starts_with("fuzzytrack "), "{cmd}");
+    let bin_dir = Path::new(env!("CARGO_BIN_EXE_fuzzytrack"))
+        .parent()
+        .unwrap();
+    let path = format!(
+        "{}:{}",
+        bin_dir.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
+    Command::new("sh")
+        .args(["-c", cmd])
+        .current_dir(cwd)
+        .env("PATH", path)
+        .env("NO_COLOR", "1")
+        .env_remove("SLURM_CPUS_PER_TASK")
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_trial_replays_exactly() {
     let dir = tempfile::tempdir().unwrap();
@@ -387,7 +444,8 @@ fn a_trial_replays_exactly() {
         "run",
         "--trial",
         "4",
-        s.to_str().unwrap(),
+        "--study",
+        out.to_str().unwrap(),
         "--out",
         replay.to_str().unwrap(),
     ]);
@@ -397,6 +455,13 @@ fn a_trial_replays_exactly() {
         "{}",
         stderr(&o)
     );
+    assert!(
+        stderr(&o).contains("the replay matches trial 4's rows"),
+        "{}",
+        stderr(&o)
+    );
+    // The trial's rows, as the study writes them: the study's own, byte for byte.
+    assert_eq!(replay_rows(&replay, &out), trial_rows(&csv, 4));
     // The replay's results.csv (controller, joint, outcome, rms_rad, max_abs_rad, iae, ise,
     // itae, settling, measured rms, measured max, ...) holds the same numbers, as text.
     let replayed = std::fs::read_to_string(replay.join("results.csv")).unwrap();
@@ -448,17 +513,173 @@ fn a_trial_replays_exactly() {
         "4",
         "-c",
         "flc",
-        s.to_str().unwrap(),
+        "--study",
+        out.to_str().unwrap(),
         "--no-files",
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let o = run(&["run", "--trial", "6", s.to_str().unwrap(), "--no-files"]);
+    let o = run(&[
+        "run",
+        "--trial",
+        "6",
+        "--study",
+        out.to_str().unwrap(),
+        "--no-files",
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
         stderr(&o).contains("trial 6 does not exist: the study has trials 0 to 5"),
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn a_trial_is_replayed_from_the_study_that_was_run_or_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let s = short_scenario(d, "s.toml", 0.3, 6);
+    // Swept with 5 trials and another seed than the scenario's: a Latin hypercube's trial 2
+    // depends on both.
+    let out = d.join("st");
+    let o = sweep(&s, &out, &["--no-figures", "--trials", "5", "--seed", "7"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("results.csv")).unwrap();
+    let replay = d.join("replay");
+    let o = run(&[
+        "run",
+        "--trial",
+        "2",
+        "--study",
+        out.to_str().unwrap(),
+        "--out",
+        replay.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(replay_rows(&replay, &out), trial_rows(&csv, 2));
+    // Without the study folder the trial count is ambiguous: refused, never another trial.
+    let o = run(&["run", "--trial", "2", s.to_str().unwrap(), "--no-files"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("add --study DIR"), "{}", stderr(&o));
+    // The same settings given by hand replay it too.
+    let by_hand = d.join("by-hand");
+    let o = run(&[
+        "run",
+        "--trial",
+        "2",
+        s.to_str().unwrap(),
+        "--trials",
+        "5",
+        "--seed",
+        "7",
+        "--out",
+        by_hand.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(replay_rows(&by_hand, &out), trial_rows(&csv, 2));
+    // The scenario's own seed and count draw another trial 2: the check above can fail.
+    let other = d.join("other");
+    let o = run(&[
+        "run",
+        "--trial",
+        "2",
+        s.to_str().unwrap(),
+        "--trials",
+        "6",
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(replay_rows(&other, &out), trial_rows(&csv, 2));
+    // --study fixes trials and seed: giving them as well is refused.
+    let o = run(&[
+        "run",
+        "--trial",
+        "2",
+        "--study",
+        out.to_str().unwrap(),
+        "--seed",
+        "7",
+        "--no-files",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A folder that is no study.
+    let o = run(&["run", "--trial", "2", "--study", d.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not a study folder"), "{}", stderr(&o));
+    // A study in the default folder swept with another seed: --trials alone would draw
+    // another trial than its trial 2; refused with the command that replays it, which works
+    // as printed.
+    let o = bin()
+        .args(["sweep", "s.toml", "--seed", "7", "--no-figures"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = bin()
+        .args([
+            "run",
+            "--trial",
+            "2",
+            "s.toml",
+            "--trials",
+            "6",
+            "--no-files",
+        ])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("swept with seed 7 and 6 trials"), "{err}");
+    let o = run_hint(&err, "replay the study's: ", d);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the replay matches trial 2's rows"),
+        "{}",
+        stderr(&o)
+    );
+    // The scenario edited since the sweep: refused with the command that replays the study's
+    // own copy, and that command works as printed.
+    let text = std::fs::read_to_string(&s)
+        .unwrap()
+        .replace("high = 0.3", "high = 0.25");
+    std::fs::write(&s, text).unwrap();
+    let o = run(&[
+        "run",
+        "--trial",
+        "2",
+        s.to_str().unwrap(),
+        "--study",
+        out.to_str().unwrap(),
+        "--no-files",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(err.contains("is not the scenario of the study"), "{err}");
+    // (Run in another folder: the replay above wrote the default output folder here.)
+    let elsewhere = d.join("elsewhere");
+    std::fs::create_dir(&elsewhere).unwrap();
+    let o = run_hint(&err, "replay with the study's own copy: ", &elsewhere);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("the replay matches trial 2's rows"),
+        "{}",
+        stderr(&o)
+    );
+    // Without SCENARIO the study's copy is used even though the file has changed.
+    let again = d.join("again");
+    let o = run(&[
+        "run",
+        "--trial",
+        "2",
+        "--study",
+        out.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(replay_rows(&again, &out), trial_rows(&csv, 2));
 }
 
 #[test]

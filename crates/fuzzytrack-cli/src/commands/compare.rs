@@ -12,12 +12,14 @@ use crate::{CliError, RunOptions, plot, term};
 /// say how many digits of each measure the model supports.
 pub fn run(opts: &RunOptions, figures: bool, digits: bool) -> Result<ExitCode, CliError> {
     let scenario = super::scenario_for(opts)?;
+    super::warn_setup(&scenario, true);
     let controllers: Vec<_> = scenario.controllers.iter().collect();
     crate::budget::check_runs(
         &scenario,
         &controllers,
         !opts.no_files,
         opts.max_memory.as_deref(),
+        &super::one_controller(opts),
     )?;
     let dest = super::out_dir(opts, &scenario.name);
     // Refuse an existing folder before spending time on the runs.

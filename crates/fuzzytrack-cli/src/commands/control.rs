@@ -137,7 +137,15 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
             names.join(", ")
         )));
     };
-    crate::budget::check_runs(&s, &[named], !a.run.no_files, a.run.max_memory.as_deref())?;
+    super::warn_setup(&s, true);
+    // One controller: the memory check has no other to leave out.
+    crate::budget::check_runs(
+        &s,
+        &[named],
+        !a.run.no_files,
+        a.run.max_memory.as_deref(),
+        &|_| String::new(),
+    )?;
     let dest = super::out_dir(&a.run, &format!("{}-{}-control", s.name, named.name));
     let out = if a.run.no_files {
         None

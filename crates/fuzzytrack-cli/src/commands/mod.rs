@@ -50,3 +50,53 @@ pub fn default_folder(name: &str) -> String {
     }
     safe
 }
+
+/// Prints on stderr what the scenario's set-up cannot do as it asks
+/// ([`fuzzytrack::scenario::warnings`]): once, before anything runs, never on stdout. `lines`:
+/// with the line of each key (false when the text is not the user's file, as for a study
+/// trial built from it).
+pub fn warn_setup(s: &Scenario, lines: bool) {
+    for mut w in fuzzytrack::scenario::warnings::warnings(s) {
+        if !lines {
+            w.at = None;
+        }
+        crate::term::note(&format!(
+            "{} {}: {w}",
+            crate::term::yellow("warning:"),
+            s.origin
+        ));
+    }
+}
+
+/// `text` as one word of a shell command line (see
+/// [`fuzzytrack::study::results::shell_word`]).
+pub fn word(text: &str) -> String {
+    fuzzytrack::study::results::shell_word(text)
+}
+
+/// The command that runs one controller of the scenario of `opts` as `opts` asks (its
+/// scenario, `--ideal`, `--max-memory`), for the hints of the memory check.
+pub fn one_controller(opts: &RunOptions) -> impl Fn(&str) -> String + '_ {
+    move |name: &str| {
+        let mut cmd = format!("fuzzytrack run --controller {}", word(name));
+        if let Some(s) = &opts.scenario {
+            cmd.push(' ');
+            cmd.push_str(&word(s));
+        }
+        cmd.push_str(&run_flags(opts));
+        cmd
+    }
+}
+
+/// ` --ideal --max-memory SIZE`, as far as `opts` has them.
+pub fn run_flags(opts: &RunOptions) -> String {
+    let mut s = String::new();
+    if opts.ideal {
+        s.push_str(" --ideal");
+    }
+    if let Some(m) = &opts.max_memory {
+        s.push_str(" --max-memory ");
+        s.push_str(&word(m));
+    }
+    s
+}

@@ -34,19 +34,40 @@ pub fn list() -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Validates a scenario and summarises it.
+/// Validates a scenario and summarises it; warns on stderr of what its set-up cannot do as it
+/// asks and of what `compare` would take (the same warnings as the commands that run it).
 pub fn check(arg: &str) -> Result<ExitCode, CliError> {
     let s = super::load_scenario(Some(arg))?;
+    super::warn_setup(&s, true);
+    let opts = crate::RunOptions {
+        scenario: Some(arg.to_owned()),
+        out: None,
+        force: false,
+        json: false,
+        ideal: false,
+        no_files: false,
+        max_memory: None,
+    };
+    let all: Vec<_> = s.controllers.iter().collect();
+    if let Err(CliError::BadInput(e)) =
+        crate::budget::check_runs(&s, &all, true, None, &super::one_controller(&opts))
+    {
+        term::note(&format!(
+            "{} `fuzzytrack compare` would refuse it: {e:#}",
+            term::yellow("warning:")
+        ));
+    }
     let names: Vec<&str> = s.controllers.iter().map(|c| c.name.as_str()).collect();
     let text = format!(
-        "{}: valid\n  name: {}\n  joints: {}\n  duration: {} s at a {} ms period ({} samples)\n  controllers: {}\n",
+        "{}: valid\n  name: {}\n  joints: {}\n  duration: {} s at a {} ms period ({} samples)\n  controllers: {}\n  compare takes {}\n",
         s.origin,
         s.name,
         s.rig.dof(),
         s.sim.duration,
         s.sim.period * 1e3,
         s.sim.samples(),
-        names.join(", ")
+        names.join(", "),
+        crate::budget::describe_compare(&s)?
     );
     term::print_stdout(&text).map_err(|e| CliError::Failed(e.into()))?;
     Ok(ExitCode::SUCCESS)

@@ -84,6 +84,8 @@ pub fn load(arg: &str) -> Result<(Scenario, Option<PathBuf>), CliError> {
 /// Runs the sweep.
 pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
     let (scenario, base) = load(&a.scenario)?;
+    // Once, on the nominal scenario; not per trial.
+    super::warn_setup(&scenario, true);
     let dir = a.out.clone().unwrap_or_else(|| {
         PathBuf::from("results").join(super::default_folder(&format!("{}-study", scenario.name)))
     });

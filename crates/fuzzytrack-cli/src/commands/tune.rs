@@ -287,6 +287,14 @@ fn search_one(
 /// Runs the tune.
 pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
     let (scenario, base) = super::sweep::load(&a.scenario)?;
+    super::warn_setup(
+        &if a.ideal {
+            scenario.idealised()
+        } else {
+            scenario.clone()
+        },
+        true,
+    );
     let statistic = Statistic::parse(&a.statistic).map_err(|m| bad(format!("--statistic: {m}")))?;
     let cases = match &a.robust {
         Some(name) => {

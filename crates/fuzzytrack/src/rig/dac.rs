@@ -90,6 +90,17 @@ impl DacParams {
     pub fn saturates(&self, u: f64) -> bool {
         self.limit.is_some_and(|l| u.abs() >= l)
     }
+
+    /// The largest magnitude the output can reach [command unit]: the limit, and for a
+    /// quantising converter its range as well; `None` when neither bounds it.
+    #[must_use]
+    pub fn max_output(&self) -> Option<f64> {
+        let range = (self.bits > 0).then_some(self.range);
+        match (self.limit, range) {
+            (Some(l), Some(r)) => Some(l.min(r)),
+            (l, r) => l.or(r),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -107,5 +118,25 @@ mod tests {
         assert_eq!(DacParams::IDEAL_10V.output(3.3), 3.3);
         assert_eq!(d.output(f64::NAN), 0.0);
         assert!(d.saturates(10.0) && !d.saturates(9.99));
+    }
+
+    #[test]
+    fn the_largest_output_is_the_limit_or_the_range() {
+        assert_eq!(DacParams::PAPER.max_output(), Some(10.0));
+        let narrow = DacParams {
+            limit: Some(12.0),
+            bits: 12,
+            range: 5.0,
+        };
+        assert_eq!(narrow.max_output(), Some(5.0));
+        assert_eq!(narrow.output(12.0), 5.0 - narrow.lsb());
+        assert_eq!(narrow.output(-12.0), -5.0);
+        let ideal = DacParams {
+            limit: None,
+            bits: 0,
+            range: 10.0,
+        };
+        assert_eq!(ideal.max_output(), None);
+        assert_eq!(DacParams::IDEAL_10V.max_output(), Some(10.0));
     }
 }

@@ -17,6 +17,7 @@
 //! imperfection off while keeping the actuators and their limits.
 
 pub mod adc;
+mod capability;
 pub mod dac;
 pub mod dc_motor;
 pub mod differentiator;

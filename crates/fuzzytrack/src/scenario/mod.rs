@@ -24,7 +24,9 @@
 //! Loading checks, in order: TOML syntax (with line and column), non-finite numbers (`nan`,
 //! `inf`), unknown and missing keys and wrong types (serde, with the key path), then every
 //! physical rule (with the key path, the value and the rule). Every failure is a
-//! [`ScenarioError`] that names the file and the key.
+//! [`ScenarioError`] that names the file and the key. A valid scenario whose set-up cannot do
+//! what it asks (a reference faster than the motors, gravity beyond their torque, a measure
+//! window past the run, angles the sensors cannot read) gets [`warnings::warnings`].
 
 mod build;
 pub mod check;
@@ -34,6 +36,7 @@ mod named;
 pub mod report;
 pub mod safety;
 pub mod schema;
+pub mod warnings;
 
 pub use build::{ControllerSpec, NamedController};
 pub use check::Problem;

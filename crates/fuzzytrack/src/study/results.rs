@@ -5,7 +5,8 @@
 //!
 //! ```text
 //! manifest.toml   the study's identity: program version, SHA-256 of the scenario text, seed,
-//!                 trial count, sampling, parameters, controllers, columns, shard K/N
+//!                 trial count, sampling, parameters, controllers, columns, shard K/N; and
+//!                 where the scenario was read from (for the commands the hints print)
 //! scenario.toml   the scenario text, byte for byte
 //! journal.csv     rows appended as trials finish, in completion order (while running)
 //! results.csv     the rows in trial order, written when the shard is complete; the journal
@@ -35,6 +36,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::{Shard, Study, TrialResult};
+use crate::scenario::Scenario;
 use crate::sim::Outcome;
 
 /// Version of the row format and manifest.
@@ -194,6 +196,11 @@ pub struct Manifest {
     pub columns_sha256: String,
     /// This folder's shard.
     pub shard: ShardInfo,
+    /// Where the scenario was read from: its absolute path, or `builtin:NAME` (not part of
+    /// the study's identity: the SHA-256 is; absent in folders of earlier versions). The hints
+    /// that print a command to finish or replay the study name the scenario from it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenario_file: Option<String>,
 }
 
 /// A shard, as written in the manifest.
@@ -228,6 +235,7 @@ impl Manifest {
                 index: shard.index,
                 count: shard.count,
             },
+            scenario_file: scenario_file(&study.scenario.origin),
         }
     }
 
@@ -303,6 +311,98 @@ impl Manifest {
         );
         d
     }
+}
+
+/// The manifest's record of a scenario's origin (a file name or `builtin:NAME`): the file's
+/// absolute path, or the built-in's name; `None` for anything else (a study trial).
+fn scenario_file(origin: &str) -> Option<String> {
+    if origin.starts_with("builtin:") {
+        return Some(origin.to_owned());
+    }
+    fs::canonicalize(origin)
+        .ok()
+        .filter(|p| p.is_file())
+        .map(|p| p.display().to_string())
+}
+
+/// `text` as one word of a POSIX shell command line: as it is when it holds only characters
+/// that mean nothing to the shell, else in single quotes.
+#[must_use]
+pub fn shell_word(text: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_-./:=+,@%".contains(c);
+    if !text.is_empty() && text.chars().all(plain) {
+        text.to_owned()
+    } else {
+        format!("'{}'", text.replace('\'', "'\\''"))
+    }
+}
+
+/// A path for a command line printed to the user: relative to the current folder when it is
+/// inside it, as a shell word.
+#[must_use]
+pub fn shell_path(path: &Path) -> String {
+    let shown = std::env::current_dir()
+        .ok()
+        .and_then(|cwd| path.strip_prefix(&cwd).ok().map(Path::to_path_buf))
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or_else(|| path.to_path_buf());
+    shell_word(&shown.display().to_string())
+}
+
+/// Where the scenario of the study in `dir` can be read from: the scenario the study was
+/// run from and the folder its relative file names refer to. It is the file the manifest
+/// records, if it is still there and unchanged (same SHA-256); else the built-in it names;
+/// else the folder's own copy, `dir/scenario.toml`, whose relative names then refer to the
+/// recorded file's folder. `None` when the copy is missing or altered.
+#[must_use]
+pub fn study_scenario(dir: &Path, m: &Manifest) -> Option<StudyScenario> {
+    let same = |text: &str| super::sha256_hex(text.as_bytes()) == m.scenario_sha256;
+    let recorded = m.scenario_file.as_deref();
+    if let Some(name) = recorded.and_then(|f| f.strip_prefix("builtin:")) {
+        if crate::scenario::BUILTIN
+            .iter()
+            .any(|(n, text)| *n == name && same(text))
+        {
+            return Some(StudyScenario {
+                argument: shell_word(name),
+                path: None,
+                base: None,
+            });
+        }
+    } else if let Some(file) = recorded.map(PathBuf::from)
+        && fs::read_to_string(&file).is_ok_and(|t| same(&t))
+    {
+        return Some(StudyScenario {
+            argument: shell_path(&file),
+            base: file.parent().map(Path::to_path_buf),
+            path: Some(file),
+        });
+    }
+    let copy = dir.join(SCENARIO);
+    if !fs::read_to_string(&copy).is_ok_and(|t| same(&t)) {
+        return None;
+    }
+    let base = recorded
+        .filter(|f| !f.starts_with("builtin:"))
+        .and_then(|f| Path::new(f).parent().map(Path::to_path_buf))
+        .filter(|b| b.is_dir())
+        .or_else(|| Some(dir.to_path_buf()));
+    Some(StudyScenario {
+        argument: shell_path(&copy),
+        path: Some(copy),
+        base,
+    })
+}
+
+/// A study's scenario, found by [`study_scenario`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StudyScenario {
+    /// The scenario as one word of a command line (a path or a built-in name).
+    pub argument: String,
+    /// The file to read; `None` for a built-in.
+    pub path: Option<PathBuf>,
+    /// The folder its relative file names refer to.
+    pub base: Option<PathBuf>,
 }
 
 /// Writes `bytes` to `path` through a temporary file and a rename, so that a reader never
@@ -523,6 +623,26 @@ pub fn read_results(dir: &Path, layout: &Layout) -> Result<Blocks, String> {
     Blocks::parse(body, layout, true).map_err(|e| format!("{}: {e}", path.display()))
 }
 
+/// The trials a folder holds so far: `results.csv` when it is complete, else the complete
+/// trials of its journal, else none.
+///
+/// # Errors
+/// A message naming the file and the problem.
+pub fn read_rows(dir: &Path, layout: &Layout) -> Result<Blocks, String> {
+    if dir.join(RESULTS).exists() {
+        return read_results(dir, layout);
+    }
+    let path = dir.join(JOURNAL);
+    match fs::read_to_string(&path) {
+        Ok(text) => text
+            .strip_prefix(layout.header().as_str())
+            .ok_or_else(|| format!("{}: its header does not match the manifest", path.display()))
+            .and_then(|body| Blocks::parse(body, layout, false)),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Blocks::default()),
+        Err(e) => Err(format!("{}: {e}", path.display())),
+    }
+}
+
 /// `0, 4, 8, ...` with at most ten numbers.
 #[must_use]
 pub fn list(trials: &[usize]) -> String {
@@ -542,7 +662,7 @@ pub enum MergeError {
     Unreadable(String),
     /// A shard is still running or was killed.
     #[error(
-        "{dir}: shard {shard} is incomplete ({done} of {total} trials in its journal); finish it with `fuzzytrack sweep --resume --shard {shard} --out {dir}`"
+        "{dir}: shard {shard} is incomplete ({done} of {total} trials in its journal); finish it with `{resume}`"
     )]
     Incomplete {
         /// The folder.
@@ -553,6 +673,8 @@ pub enum MergeError {
         done: usize,
         /// Trials of the shard.
         total: usize,
+        /// The command that finishes it.
+        resume: String,
     },
     /// Two folders belong to different studies.
     #[error("{dir} does not belong to the same study as {first}: {differences}")]
@@ -628,9 +750,22 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, String, Blocks), MergeError>
                 })
                 .map_or(0, |b| b.trials.len());
             let total = (m.shard.index - 1..m.trials).step_by(m.shard.count).count();
+            let shard = format!("{}/{}", m.shard.index, m.shard.count);
+            // The folder's copy names its files relative to itself on a command line.
+            let copy = dir.join(SCENARIO);
+            let scenario = match study_scenario(dir, &m) {
+                Some(s) if s.path.as_ref() != Some(&copy) || Scenario::load(&copy).is_ok() => {
+                    s.argument
+                }
+                _ => "SCENARIO".to_owned(),
+            };
             return Err(MergeError::Incomplete {
                 dir: dir.display().to_string(),
-                shard: format!("{}/{}", m.shard.index, m.shard.count),
+                resume: format!(
+                    "fuzzytrack sweep {scenario} --resume --shard {shard} --out {}",
+                    shell_path(dir)
+                ),
+                shard,
                 done,
                 total,
             });

@@ -13,6 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::run_hint;
+
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
     c.env("NO_COLOR", "1")
@@ -203,10 +206,14 @@ fn every_command_marks_its_folder_and_force_replaces_only_marked_ones() {
         let o = run_in(d, &args(&cmd));
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         assert!(!out.join("stale-result.txt").exists(), "{name}");
-        // Without --force it is refused.
+        // Without --force it is refused, saying that --force replaces it; it does.
         let without: Vec<&str> = args(&cmd).into_iter().filter(|a| *a != "--force").collect();
         let o = run_in(d, &without);
         assert_eq!(o.status.code(), Some(2), "{name}: {}", stderr(&o));
+        let err = stderr(&o);
+        assert!(err.contains("replace it with --force"), "{name}: {err}");
+        let o = run_in(d, &[&without[..], &["--force"]].concat());
+        assert!(o.status.success(), "{name} --force: {}", stderr(&o));
         // Once the marker is deleted the folder is protected.
         std::fs::remove_file(out.join(".fuzzytrack")).unwrap();
         let o = run_in(d, &args(&cmd));
@@ -329,6 +336,22 @@ fn start_long_compare(d: &Path) -> (std::process::Child, PathBuf) {
     (child, tmp)
 }
 
+/// Waits for `child` to end, at most `limit` (then kills it and fails).
+fn wait_bounded(child: &mut std::process::Child, limit: Duration) -> std::process::ExitStatus {
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if start.elapsed() > limit {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("the child did not end within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
 fn signal(child: &std::process::Child, sig: i32) {
     let pid = libc::pid_t::try_from(child.id()).unwrap();
     // SAFETY: sends a signal to our own child.
@@ -340,10 +363,10 @@ fn ctrl_c_and_sigterm_remove_the_temporary_folder() {
     for sig in [libc::SIGINT, libc::SIGTERM] {
         let dir = tempfile::tempdir().unwrap();
         let d = dir.path();
+        // The handler is installed before the temporary folder is marked: no need to wait.
         let (mut child, tmp) = start_long_compare(d);
-        std::thread::sleep(Duration::from_millis(200));
         signal(&child, sig);
-        let status = child.wait().unwrap();
+        let status = wait_bounded(&mut child, Duration::from_secs(30));
         assert_eq!(status.signal(), Some(sig), "dies of the signal: {status:?}");
         assert!(!tmp.exists(), "signal {sig}: {} left behind", tmp.display());
         assert!(!d.join("out").exists());
@@ -356,7 +379,7 @@ fn temporary_folders_of_killed_processes_are_cleaned_others_reported() {
     let d = dir.path();
     let (mut child, tmp) = start_long_compare(d);
     signal(&child, libc::SIGKILL);
-    child.wait().unwrap();
+    wait_bounded(&mut child, Duration::from_secs(30));
     assert!(tmp.exists(), "SIGKILL leaves the folder");
     // A folder that looks temporary but is not ours, and one of a running process.
     users_folder(&d.join(".mine.tmp-1"));
@@ -452,10 +475,8 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
             std::fs::write(d.join("w.toml"), t).unwrap();
             limited(&["compare", "w.toml", "--no-files"])
         } else if w.contains("fuzzytrack run") {
-            let cmd = &w[w.find("fuzzytrack run").unwrap() + "fuzzytrack ".len()..];
-            let mut a: Vec<&str> = cmd.split(' ').collect();
-            a.push("--no-files");
-            limited(&a)
+            // As printed, through the shell.
+            run_hint(w, "e.g. ", d, &[("FUZZYTRACK_MAX_MEMORY", "12M")])
         } else if w.contains("--max-memory ") {
             let v = value(w, "--max-memory ");
             limited(&[

@@ -10,6 +10,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::run_hint;
+
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
     c.env("NO_COLOR", "1").env_remove("SLURM_CPUS_PER_TASK");
@@ -251,6 +254,19 @@ fn shards_merge_into_the_single_run_and_bad_merges_are_refused() {
             !shard(k).join("summary.md").exists(),
             "a shard has no summary of its own"
         );
+        if k < 3 {
+            assert!(
+                stderr(&o).contains("not complete beside it yet"),
+                "{}",
+                stderr(&o)
+            );
+        } else {
+            // The last shard names the merge of all three; run as printed, it gives the
+            // single run's folder.
+            let o = run_hint(&stderr(&o), "combine them with ", d, &[]);
+            assert!(o.status.success(), "{}", stderr(&o));
+            assert_same_folder(&single, &d.join("robustness-study"));
+        }
     }
     // Shard 1 of 3 holds trials 0, 3, 6, 9.
     let csv = std::fs::read_to_string(shard(1).join("results.csv")).unwrap();
@@ -327,7 +343,7 @@ fn shards_merge_into_the_single_run_and_bad_merges_are_refused() {
     );
     // The command it prints completes that shard, run as printed in that folder; the merge
     // then equals the single run.
-    let o = run_hint(&err, "finish it with ", d);
+    let o = run_hint(&err, "finish it with ", d, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(shard(2).join("results.csv").exists());
     let o = merge(&[shard(1), shard(2), shard(3)]);
@@ -388,37 +404,6 @@ fn replay_rows(dir: &Path, study: &Path) -> String {
     let (header, body) = replay.split_once('\n').unwrap();
     assert_eq!(header, csv.lines().next().unwrap(), "the study's columns");
     body.to_owned()
-}
-
-/// The command a message gives between backquotes after `after`, run by a shell in `cwd` with
-/// the binary under test as `fuzzytrack`: a hint has to work as printed.
-fn run_hint(message: &str, after: &str, cwd: &Path) -> Output {
-    let at = message
-        .find(after)
-        .unwrap_or_else(|| panic!("no {after:?} in {message}"))
-        + after.len();
-    let rest = &message[at..];
-    let cmd = match rest.strip_prefix('`') {
-        Some(quoted) => quoted.split('`').next().unwrap(),
-        None => rest.lines().next().unwrap().trim_end(),
-    };
-    assert!(cmd.starts_with("fuzzytrack "), "{cmd}");
-    let bin_dir = Path::new(env!("CARGO_BIN_EXE_fuzzytrack"))
-        .parent()
-        .unwrap();
-    let path = format!(
-        "{}:{}",
-        bin_dir.display(),
-        std::env::var("PATH").unwrap_or_default()
-    );
-    Command::new("sh")
-        .args(["-c", cmd])
-        .current_dir(cwd)
-        .env("PATH", path)
-        .env("NO_COLOR", "1")
-        .env_remove("SLURM_CPUS_PER_TASK")
-        .output()
-        .unwrap()
 }
 
 #[test]
@@ -632,7 +617,7 @@ fn a_trial_is_replayed_from_the_study_that_was_run_or_refused() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(err.contains("swept with seed 7 and 6 trials"), "{err}");
-    let o = run_hint(&err, "replay the study's: ", d);
+    let o = run_hint(&err, "replay the study's: ", d, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("the replay matches trial 2's rows"),
@@ -660,7 +645,7 @@ fn a_trial_is_replayed_from_the_study_that_was_run_or_refused() {
     // (Run in another folder: the replay above wrote the default output folder here.)
     let elsewhere = d.join("elsewhere");
     std::fs::create_dir(&elsewhere).unwrap();
-    let o = run_hint(&err, "replay with the study's own copy: ", &elsewhere);
+    let o = run_hint(&err, "replay with the study's own copy: ", &elsewhere, &[]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("the replay matches trial 2's rows"),

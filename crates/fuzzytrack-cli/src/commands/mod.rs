@@ -88,11 +88,14 @@ pub fn one_controller(opts: &RunOptions) -> impl Fn(&str) -> String + '_ {
     }
 }
 
-/// ` --ideal --max-memory SIZE`, as far as `opts` has them.
+/// ` --ideal --no-files --max-memory SIZE`, as far as `opts` has them.
 pub fn run_flags(opts: &RunOptions) -> String {
     let mut s = String::new();
     if opts.ideal {
         s.push_str(" --ideal");
+    }
+    if opts.no_files {
+        s.push_str(" --no-files");
     }
     if let Some(m) = &opts.max_memory {
         s.push_str(" --max-memory ");

@@ -273,8 +273,9 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
 
     if shard.count > 1 {
         term::note(&format!(
-            "fuzzytrack: shard {shard} complete in {}; combine the shards with `fuzzytrack merge DIR... --out DIR`",
-            dir.display()
+            "fuzzytrack: shard {shard} complete in {}; {}",
+            dir.display(),
+            merge_hint(&dir, &manifest, &scenario.name)
         ));
         return Ok(ExitCode::SUCCESS);
     }
@@ -288,6 +289,41 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
     term::note(&format!("fuzzytrack: study written to {}", dir.display()));
     print(&text, a.json)?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// What to do with a complete shard: when every shard of the study is complete in the
+/// folders beside it, the `merge` command that combines them, as it can be run; else which
+/// shards are still to come.
+fn merge_hint(dir: &Path, manifest: &Manifest, name: &str) -> String {
+    let shards = results::sibling_shards(dir, manifest);
+    let missing: Vec<usize> = (1..=shards.len())
+        .filter(|&k| shards[k - 1].is_none())
+        .collect();
+    if missing.is_empty() {
+        let parent = dir.parent().unwrap_or(Path::new(""));
+        let out = parent.join(super::default_folder(&format!("{name}-study")));
+        let dirs: Vec<String> = shards
+            .iter()
+            .flatten()
+            .map(|p| results::shell_path(p))
+            .collect();
+        format!(
+            "all {} shards are complete beside it: combine them with `fuzzytrack merge {} --out {}`",
+            shards.len(),
+            dirs.join(" "),
+            results::shell_path(&out)
+        )
+    } else {
+        format!(
+            "shard{} {} of {} {} not complete beside it yet; once every shard is, combine them \
+             with `fuzzytrack merge DIR... --out DIR` (the {} shard folders)",
+            if missing.len() == 1 { "" } else { "s" },
+            results::list(&missing),
+            shards.len(),
+            if missing.len() == 1 { "is" } else { "are" },
+            shards.len()
+        )
+    }
 }
 
 /// Prints summary.md or summary.json.

@@ -394,6 +394,47 @@ pub fn study_scenario(dir: &Path, m: &Manifest) -> Option<StudyScenario> {
     })
 }
 
+/// The complete shards of the study of `m` in the folders beside `dir` (its parent's
+/// subfolders, `dir` included): for each shard index `1..=N`, a folder that holds it
+/// complete, if one does. Finds what `fuzzytrack merge` needs when shards are written side
+/// by side (`--out shards/1`, `--out shards/2`, ...).
+#[must_use]
+pub fn sibling_shards(dir: &Path, m: &Manifest) -> Vec<Option<PathBuf>> {
+    let mut found: Vec<Option<PathBuf>> = vec![None; m.shard.count];
+    let parent = match dir.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let mut candidates: Vec<PathBuf> = fs::read_dir(&parent)
+        .map(|entries| {
+            entries
+                .filter_map(Result::ok)
+                .map(|e| e.path())
+                .filter(|p| p.is_dir())
+                .collect()
+        })
+        .unwrap_or_default();
+    candidates.sort();
+    for p in candidates {
+        let Ok(other) = Manifest::read(&p) else {
+            continue;
+        };
+        let index = other.shard.index;
+        if other.differences(m).is_empty()
+            && (1..=m.shard.count).contains(&index)
+            && p.join(RESULTS).is_file()
+            && found[index - 1].is_none()
+        {
+            // Named as `dir` is (relative stays relative).
+            found[index - 1] = Some(match p.file_name() {
+                Some(name) => dir.parent().unwrap_or(Path::new("")).join(name),
+                None => p.clone(),
+            });
+        }
+    }
+    found
+}
+
 /// A study's scenario, found by [`study_scenario`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct StudyScenario {

@@ -2,10 +2,13 @@
 //! limit: `--max-memory SIZE`, else the environment variable `FUZZYTRACK_MAX_MEMORY`, else
 //! half of the machine's memory (or of the process's control-group limit, when lower).
 //!
-//! A run records one row per control sample ([`fuzzytrack::sim::Log::bytes_for`]);
-//! `compare`, `run` and `run --trial` keep every controller's log until the outputs are
-//! written, and a run in progress briefly holds a second copy of its log; `sweep` holds one
-//! log per thread. A run above the limit is refused (bad input, exit code 2) with the
+//! A run that writes files records one row per control sample
+//! ([`fuzzytrack::sim::Log::bytes_for`]): `compare`, `run` and `run --trial` keep every
+//! controller's log until the outputs are written, and a run in progress briefly holds a
+//! second copy of its log. Without files (`--no-files`) and in `sweep`, a run keeps no samples
+//! (its measures are computed as it goes, `fuzzytrack::metrics::OnlineMetrics`): its memory
+//! does not depend on its length and there is nothing to refuse; the limit given is still
+//! checked for a valid size. A run above the limit is refused (bad input, exit code 2) with the
 //! estimate and every way out that really brings it under the limit, each checked before it
 //! is printed: a shorter run, a longer control period, one controller at a time, fewer
 //! threads, a higher limit (only while the estimate fits in the machine's memory).
@@ -289,6 +292,10 @@ pub fn check_runs(
     one_at_a_time: &dyn Fn(&str) -> String,
 ) -> Result<(), CliError> {
     let limit = limit(max_memory)?;
+    if !files {
+        // Only the measures are kept, whatever the run's length.
+        return Ok(());
+    }
     let samples = scenario.sim.samples();
     let (need, logs) = runs_need(scenario, controllers);
     if need > limit.bytes {
@@ -313,6 +320,11 @@ pub fn check_runs(
                 ));
             }
         }
+        ways.0.push(
+            "no time series or figures: --no-files (only the measures are kept, computed as \
+             each run goes)"
+                .to_owned(),
+        );
         higher_limit(need, &limit, &mut ways);
         let what = format!(
             "{} run{} of {samples} samples, {} per log, every log kept for the outputs",
@@ -322,15 +334,13 @@ pub fn check_runs(
         );
         return Err(refuse(scenario, need, &what, &limit, &ways));
     }
-    if files {
-        let csv = csv_bytes(scenario, controllers);
-        if csv > CSV_WARN {
-            term::note(&format!(
-                "{} this will write about {} of time series (timeseries-*.csv); --no-files writes none",
-                term::yellow("warning:"),
-                human(csv)
-            ));
-        }
+    let csv = csv_bytes(scenario, controllers);
+    if csv > CSV_WARN {
+        term::note(&format!(
+            "{} this will write about {} of time series (timeseries-*.csv); --no-files writes none",
+            term::yellow("warning:"),
+            human(csv)
+        ));
     }
     if need > limit.bytes / 2 {
         term::note(&format!(
@@ -383,47 +393,14 @@ pub fn describe_compare(scenario: &Scenario) -> Result<String, CliError> {
     ))
 }
 
-/// Checks that a study of `scenario` on `threads` threads (one log each) fits the limit.
+/// Checks the memory limit of a study: a trial keeps only its measures (computed as each run
+/// goes), so a study's memory does not depend on the run's length and only the limit's syntax
+/// is checked.
 ///
 /// # Errors
-/// Bad input, with the estimate and the ways out, when it does not fit.
-pub fn check_sweep(
-    scenario: &Scenario,
-    threads: usize,
-    max_memory: Option<&str>,
-) -> Result<(), CliError> {
-    let limit = limit(max_memory)?;
-    let dof = scenario.rig.dof();
-    let samples = scenario.sim.samples();
-    let most = scenario
-        .controllers
-        .iter()
-        .map(internals)
-        .max()
-        .unwrap_or(0);
-    let log = Log::bytes_for(dof, samples, most);
-    let need = log.saturating_mul(threads as u64);
-    if need <= limit.bytes {
-        return Ok(());
-    }
-    let mut ways = WaysOut(Vec::new());
-    let jobs = limit.bytes / log.max(1);
-    if jobs >= 1 && (jobs as usize) < threads {
-        ways.0.push(format!("fewer threads: --jobs {jobs}"));
-    }
-    sim_ways(
-        scenario,
-        need as f64 / samples as f64,
-        limit.bytes,
-        &mut ways,
-    );
-    higher_limit(need, &limit, &mut ways);
-    let what = format!(
-        "{threads} thread{} each logging {samples} samples, {} per log",
-        if threads == 1 { "" } else { "s" },
-        human(log)
-    );
-    Err(refuse(scenario, need, &what, &limit, &ways))
+/// Bad input when `max_memory` (or the environment variable) is not a size.
+pub fn check_sweep(max_memory: Option<&str>) -> Result<(), CliError> {
+    limit(max_memory).map(|_| ())
 }
 
 #[cfg(test)]

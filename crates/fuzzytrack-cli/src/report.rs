@@ -11,7 +11,8 @@ use fuzzytrack::sim::{Channel, Log};
 use crate::float_text;
 
 pub use fuzzytrack::scenario::report::{
-    RunResult, add_spreads, command_unit, results, run_all, run_one,
+    Record, RunResult, add_spreads, command_unit, results, run_all, run_all_keeping,
+    run_one_keeping,
 };
 
 // ---------------------------------------------------------------------------------------------

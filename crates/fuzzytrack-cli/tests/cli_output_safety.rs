@@ -429,9 +429,10 @@ fn temporary_folders_of_killed_processes_are_cleaned_others_reported() {
 fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // The case that aborted with SIGABRT: 99000 s at 1 ms.
+    // The case that aborted with SIGABRT: 99000 s at 1 ms, with time series and figures (a
+    // run without files keeps only its measures and needs no memory for its samples).
     let s = short_paper(d, "long.toml", "long", 99000.0);
-    let o = run_in(d, &["compare", s.to_str().unwrap(), "--no-files"]);
+    let o = run_in(d, &["compare", s.to_str().unwrap(), "--out", "long"]);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
@@ -439,6 +440,10 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
         "{err}"
     );
     assert!(err.contains("sim.duration = "), "{err}");
+    assert!(
+        !d.join("long").exists(),
+        "refused before anything is written"
+    );
 
     // A limit small enough to refuse a 60 s run; each printed way out must then be accepted.
     let s = short_paper(d, "s.toml", "s", 60.0);
@@ -450,7 +455,8 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
             .output()
             .unwrap()
     };
-    let o = limited(&["compare", s.to_str().unwrap(), "--no-files"]);
+    let files = ["--out", "o", "--force", "--no-figures"];
+    let o = limited(&[&["compare", s.to_str().unwrap()][..], &files].concat());
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     let ways: Vec<&str> = err.lines().filter(|l| l.starts_with("  - ")).collect();
@@ -466,26 +472,28 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
             let v = value(w, "sim.duration = ");
             let t = text.replacen("duration = 60.0", &format!("duration = {v}"), 1);
             std::fs::write(d.join("w.toml"), t).unwrap();
-            limited(&["compare", "w.toml", "--no-files"])
+            limited(&[&["compare", "w.toml"][..], &files].concat())
         } else if w.contains("sim.period = ") {
             let (p, n) = (value(w, "sim.period = "), value(w, "sim.substeps = "));
             let t = text
                 .replacen("period = 0.001 ", &format!("period = {p} #"), 1)
                 .replacen("substeps = 4 ", &format!("substeps = {n} #"), 1);
             std::fs::write(d.join("w.toml"), t).unwrap();
-            limited(&["compare", "w.toml", "--no-files"])
+            limited(&[&["compare", "w.toml"][..], &files].concat())
         } else if w.contains("fuzzytrack run") {
             // As printed, through the shell.
             run_hint(w, "e.g. ", d, &[("FUZZYTRACK_MAX_MEMORY", "12M")])
+        } else if w.contains("--no-files") {
+            limited(&["compare", s.to_str().unwrap(), "--no-files"])
         } else if w.contains("--max-memory ") {
             let v = value(w, "--max-memory ");
-            limited(&[
-                "compare",
-                s.to_str().unwrap(),
-                "--no-files",
-                "--max-memory",
-                &v,
-            ])
+            limited(
+                &[
+                    &["compare", s.to_str().unwrap(), "--max-memory", &v][..],
+                    &files,
+                ]
+                .concat(),
+            )
         } else {
             panic!("a way out the test does not know: {w}");
         };
@@ -499,9 +507,24 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
 }
 
 #[test]
-fn a_study_too_large_for_memory_suggests_fewer_threads() {
+fn long_runs_without_files_and_studies_need_no_memory_for_their_samples() {
+    // What needed 4 logs of 30 s (or 4 threads' logs) and was refused under 12-20 MiB runs
+    // now: without files only the measures are kept, computed as each run goes.
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    let s = short_paper(d, "s.toml", "s", 30.0);
+    let o = bin()
+        .current_dir(d)
+        .args([
+            "compare",
+            s.to_str().unwrap(),
+            "--no-files",
+            "--max-memory",
+            "12M",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
     let study = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../scenarios/robustness.toml"
@@ -525,26 +548,8 @@ fn a_study_too_large_for_memory_suggests_fewer_threads() {
             "--no-figures",
         ],
     );
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    let jobs = err
-        .split("fewer threads: --jobs ")
-        .nth(1)
-        .and_then(|r| r.split_whitespace().next())
-        .unwrap_or_else(|| panic!("{err}"));
-    assert!(jobs.parse::<usize>().unwrap() < 4);
-    assert!(!d.join("results").exists(), "nothing written");
-    let o = run_in(
-        d,
-        &[
-            "sweep",
-            "study.toml",
-            "--jobs",
-            jobs,
-            "--max-memory",
-            "20M",
-            "--no-figures",
-        ],
-    );
     assert!(o.status.success(), "{}", stderr(&o));
+    // A bad limit is still bad input.
+    let o = run_in(d, &["sweep", "study.toml", "--max-memory", "lots"]);
+    assert_eq!(o.status.code(), Some(2));
 }

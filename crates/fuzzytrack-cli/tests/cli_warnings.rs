@@ -151,8 +151,17 @@ fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
             .output()
             .unwrap()
     };
-    // Over half the limit: a warning; under it: none; over it: compare would refuse.
-    let o = limited(1.5 * mib, &["compare", s, "--json", "--no-files"]);
+    // Over half the limit: a warning; under it: none; over it: compare would refuse. (With
+    // files: a run without them keeps no samples and needs no estimate.)
+    let out_dir = d.join("o");
+    let files = [
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--force",
+        "--no-figures",
+    ];
+    let compare = [&["compare", s, "--json"][..], &files].concat();
+    let o = limited(1.5 * mib, &compare);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("warning: this will use about"),
@@ -160,7 +169,7 @@ fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
         stderr(&o)
     );
     serde_json::from_slice::<serde_json::Value>(&o.stdout).expect("pure JSON");
-    let o = limited(3.0 * mib, &["compare", s, "--json", "--no-files"]);
+    let o = limited(3.0 * mib, &compare);
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     let o = limited(1.5 * mib, &["scenario", "check", s]);
     assert!(o.status.success());

@@ -33,7 +33,7 @@
 //! "settled" a statement about staying, not about where the record happens to stop: 1 s is
 //! a tenth of the paper's run and a hundred mechanical time constants of its joints (10 ms).
 
-use crate::sim::{Channel, Log};
+use crate::sim::{Channel, Log, LogSink, Row};
 
 /// Settings of the measures.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -256,4 +256,184 @@ pub fn from_log(
             }
         })
         .collect()
+}
+
+/// The measures of [`from_log`], computed as the run goes: a [`LogSink`] that keeps no
+/// samples, so that a run's memory does not depend on its length. The same operations in the
+/// same order as [`error_metrics`] and [`command_metrics`], hence the same bits
+/// (`tests/metrics_online.rs`).
+#[derive(Debug, Clone)]
+pub struct OnlineMetrics {
+    dt: f64,
+    config: MetricsConfig,
+    limits: Vec<Option<f64>>,
+    rows: usize,
+    joints: Vec<OnlineJoint>,
+}
+
+/// Running sums of one joint.
+#[derive(Debug, Clone, Default)]
+struct OnlineJoint {
+    error: OnlineError,
+    measured: OnlineError,
+    command: CommandMetrics,
+    command_count: usize,
+    saturated: usize,
+    sum_sq: f64,
+    prev: Option<f64>,
+}
+
+/// Running sums of one error signal.
+#[derive(Debug, Clone, Default)]
+struct OnlineError {
+    sums: ErrorMetrics,
+    count: usize,
+    /// The settling band, from the first sample.
+    band: f64,
+    /// Up to the end of the window: the first sample time after the last sample outside the
+    /// band, and the last sample time.
+    inside_since: Option<f64>,
+    last: Option<f64>,
+}
+
+impl OnlineError {
+    /// Adds the sample `e` at `t`; `in_window` for the sums, `to_end` (not after the window's
+    /// end) for the settling time.
+    #[allow(clippy::too_many_arguments)] // one sample and where it falls
+    fn add(
+        &mut self,
+        first: bool,
+        t: f64,
+        e: f64,
+        in_window: bool,
+        to_end: bool,
+        dt: f64,
+        c: &MetricsConfig,
+    ) {
+        if first {
+            self.band = (c.settling_fraction * e.abs()).max(c.settling_floor);
+        }
+        if to_end {
+            if e.abs() > self.band {
+                self.inside_since = None;
+            } else if self.inside_since.is_none() {
+                self.inside_since = Some(t);
+            }
+            self.last = Some(t);
+        }
+        if in_window {
+            let m = &mut self.sums;
+            let a = e.abs();
+            m.max_abs = m.max_abs.max(a);
+            m.iae += a * dt;
+            m.ise += a * a * dt;
+            m.itae += t * a * dt;
+            self.count += 1;
+        }
+    }
+
+    fn finish(&self, dt: f64, hold: f64) -> ErrorMetrics {
+        let mut m = self.sums;
+        m.rms = if self.count > 0 {
+            (m.ise / dt / self.count as f64).sqrt()
+        } else {
+            f64::NAN
+        };
+        if self.count == 0 {
+            m.max_abs = f64::NAN;
+        }
+        // As `settling_time`.
+        m.settling_time = match (self.inside_since, self.last) {
+            (Some(t_s), Some(t_last)) => (t_last - t_s >= hold - 1e-9).then_some(t_s),
+            _ => None,
+        };
+        m
+    }
+}
+
+impl OnlineMetrics {
+    /// Measures of a run with control period `dt` [s], `limits[i]` joint `i`'s DAC limit.
+    #[must_use]
+    pub fn new(dt: f64, limits: &[Option<f64>], config: &MetricsConfig) -> Self {
+        Self {
+            dt,
+            config: *config,
+            limits: limits.to_vec(),
+            rows: 0,
+            joints: vec![OnlineJoint::default(); limits.len()],
+        }
+    }
+
+    /// Rows seen in this run.
+    #[must_use]
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Every joint's measures so far: what [`from_log`] gives on the log of the same rows.
+    #[must_use]
+    pub fn finish(&self) -> Vec<JointMetrics> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let mut command = j.command;
+                if j.command_count > 0 {
+                    command.rms = (j.sum_sq / j.command_count as f64).sqrt();
+                    command.saturated_fraction = j.saturated as f64 / j.command_count as f64;
+                }
+                JointMetrics {
+                    error: j.error.finish(self.dt, self.config.settling_hold),
+                    measured_error: j.measured.finish(self.dt, self.config.settling_hold),
+                    command,
+                }
+            })
+            .collect()
+    }
+}
+
+impl LogSink for OnlineMetrics {
+    /// Starts the sums again.
+    fn begin(&mut self, dof: usize, _internal_names: &'static [&'static str]) {
+        debug_assert_eq!(dof, self.limits.len(), "one DAC limit per joint");
+        self.rows = 0;
+        self.joints.fill(OnlineJoint::default());
+    }
+
+    fn record(&mut self, row: &Row<'_>) {
+        // The window of `window`: the log's times are increasing.
+        let eps = 1e-9;
+        let c = &self.config;
+        let t = row.t;
+        let to_end = c.window_end.is_none_or(|end| t <= end + eps);
+        let in_window = t >= c.window_start - eps && to_end;
+        let first = self.rows == 0;
+        self.rows += 1;
+        let (q_ref, q_meas, e) = (
+            row.channel(Channel::QRef),
+            row.channel(Channel::QMeas),
+            row.channel(Channel::E),
+        );
+        let (requested, applied) = (row.channel(Channel::Command), row.channel(Channel::Dac));
+        for (i, j) in self.joints.iter_mut().enumerate() {
+            j.error.add(first, t, e[i], in_window, to_end, self.dt, c);
+            let measured = q_ref[i] - q_meas[i];
+            j.measured
+                .add(first, t, measured, in_window, to_end, self.dt, c);
+            if in_window {
+                let m = &mut j.command;
+                let u = applied[i];
+                j.sum_sq += u * u;
+                m.peak = m.peak.max(u.abs());
+                m.peak_requested = m.peak_requested.max(requested[i].abs());
+                if self.limits[i].is_some_and(|l| requested[i].abs() >= l) {
+                    j.saturated += 1;
+                }
+                if let Some(p) = j.prev {
+                    m.total_variation += (u - p).abs();
+                }
+                j.prev = Some(u);
+                j.command_count += 1;
+            }
+        }
+    }
 }

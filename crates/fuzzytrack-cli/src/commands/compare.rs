@@ -35,7 +35,7 @@ pub fn run(opts: &RunOptions, figures: bool, digits: bool) -> Result<ExitCode, C
         scenario.origin,
         if opts.ideal { ", idealised rig" } else { "" }
     ));
-    let mut runs = report::run_all(&scenario, &controllers);
+    let mut runs = report::run_all_keeping(&scenario, &controllers, super::record(opts));
     if digits {
         term::note("fuzzytrack: rerunning under perturbations for --digits");
         report::add_spreads(&scenario, &mut runs);

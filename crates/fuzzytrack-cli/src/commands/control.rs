@@ -255,6 +255,7 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
         name: named.name.clone(),
         outcome,
         metrics,
+        samples: log.len(),
         log,
         wall_seconds: ran.wall_seconds,
         spread: None,

@@ -103,3 +103,14 @@ pub fn run_flags(opts: &RunOptions) -> String {
     }
     s
 }
+
+/// What a run keeps: without files only its measures (computed as it goes, so that the
+/// memory does not depend on the run's length), else every sample for the time series and
+/// figures.
+pub fn record(opts: &RunOptions) -> crate::report::Record {
+    if opts.no_files {
+        crate::report::Record::Metrics
+    } else {
+        crate::report::Record::Log
+    }
+}

@@ -45,7 +45,11 @@ pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
         scenario.origin,
         if opts.ideal { ", idealised rig" } else { "" }
     ));
-    let runs = vec![report::run_one(&scenario, controller)];
+    let runs = vec![report::run_one_keeping(
+        &scenario,
+        controller,
+        super::record(opts),
+    )];
     term::note(&format!(
         "  {:<10} {} ({:.1} ms)",
         runs[0].name,
@@ -353,7 +357,7 @@ pub fn run_trial(t: &TrialArgs, opts: &RunOptions) -> Result<ExitCode, CliError>
         nominal.origin,
         study.describe(&draws)
     ));
-    let runs = report::run_all(&scenario, &controllers);
+    let runs = report::run_all_keeping(&scenario, &controllers, super::record(opts));
     for r in &runs {
         term::note(&format!("  {:<10} {}", r.name, r.outcome));
     }

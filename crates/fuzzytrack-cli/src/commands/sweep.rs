@@ -180,7 +180,7 @@ pub fn run(a: &SweepArgs) -> Result<ExitCode, CliError> {
     let layout = study.layout();
     let shard_trials = study.shard_trials(shard);
     let threads = study_run::default_threads(a.jobs);
-    crate::budget::check_sweep(&study.scenario, threads, a.max_memory.as_deref())?;
+    crate::budget::check_sweep(a.max_memory.as_deref())?;
     // Every trial of the shard is built once before anything is written or run.
     study_run::validate(&study, &shard_trials, threads).map_err(bad)?;
     if previous.is_none() {

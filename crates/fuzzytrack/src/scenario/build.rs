@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use nalgebra::DMatrix;
 
+use super::controller::ScenarioController;
 use super::schema::*;
 use crate::control::{
     Controller, Ctc, CtcGains, Flc, FlcGains, FuzzyPd, FuzzyPdGains, NominalModel, OutputSign, Pd,
@@ -514,76 +515,48 @@ pub struct NamedController {
     pub spec: ControllerSpec,
 }
 
-/// A controller built from a spec, renamed to the scenario's name.
-struct Renamed<C> {
-    name: String,
-    inner: C,
-}
-
-impl<C: Controller> Controller for Renamed<C> {
-    fn name(&self) -> &str {
-        &self.name
-    }
-    fn dof(&self) -> usize {
-        self.inner.dof()
-    }
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-    fn update(&mut self, input: &crate::control::ControlInput<'_>, command: &mut [f64]) {
-        self.inner.update(input, command);
-    }
-    fn internal_names(&self) -> &'static [&'static str] {
-        self.inner.internal_names()
-    }
-    fn internals(&self, out: &mut [f64]) {
-        self.inner.internals(out);
-    }
-}
-
 impl NamedController {
-    /// Instantiates the controller (allocates its buffers).
+    /// Instantiates the controller (allocates its buffers), for static dispatch in the loop.
     ///
     /// # Errors
     /// Never for a spec made by [`super::Scenario`] (it was validated by building it once).
-    pub fn build(&self) -> Result<Box<dyn Controller>, ParamError> {
+    pub fn instantiate(&self) -> Result<ScenarioController, ParamError> {
         let name = self.name.clone();
         Ok(match &self.spec {
-            ControllerSpec::Pd(g) => Box::new(Renamed {
+            ControllerSpec::Pd(g) => ScenarioController::new(name, Pd::new(g.clone())?),
+            ControllerSpec::Flc(g) => ScenarioController::new(name, Flc::new(g.clone())?),
+            ControllerSpec::Fis(fis, g) => {
+                ScenarioController::new(name, FuzzyPd::new(fis.clone(), g.clone())?)
+            }
+            ControllerSpec::PdGravity(g, m) => {
+                ScenarioController::new(name, PdGravity::new(g.clone(), m.clone())?)
+            }
+            ControllerSpec::Ctc(g, m) => {
+                ScenarioController::new(name, Ctc::new(g.clone(), m.clone())?)
+            }
+            ControllerSpec::SmcConstant(g, mass, bias) => ScenarioController::new(
                 name,
-                inner: Pd::new(g.clone())?,
-            }),
-            ControllerSpec::Flc(g) => Box::new(Renamed {
-                name,
-                inner: Flc::new(g.clone())?,
-            }),
-            ControllerSpec::Fis(fis, g) => Box::new(Renamed {
-                name,
-                inner: FuzzyPd::new(fis.clone(), g.clone())?,
-            }),
-            ControllerSpec::PdGravity(g, m) => Box::new(Renamed {
-                name,
-                inner: PdGravity::new(g.clone(), m.clone())?,
-            }),
-            ControllerSpec::Ctc(g, m) => Box::new(Renamed {
-                name,
-                inner: Ctc::new(g.clone(), m.clone())?,
-            }),
-            ControllerSpec::SmcConstant(g, mass, bias) => Box::new(Renamed {
-                name,
-                inner: Smc::<Robot>::new(
+                Smc::<Robot>::new(
                     g.clone(),
                     SmcEstimate::Constant {
                         mass: mass.clone(),
                         bias: bias.clone(),
                     },
                 )?,
-            }),
-            ControllerSpec::SmcModel(g, m) => Box::new(Renamed {
+            ),
+            ControllerSpec::SmcModel(g, m) => ScenarioController::new(
                 name,
-                inner: Smc::new(g.clone(), SmcEstimate::Model(NominalModel::new(m.clone())))?,
-            }),
+                Smc::new(g.clone(), SmcEstimate::Model(NominalModel::new(m.clone())))?,
+            ),
         })
+    }
+
+    /// Instantiates the controller behind a `dyn Controller`.
+    ///
+    /// # Errors
+    /// Never for a spec made by [`super::Scenario`] (it was validated by building it once).
+    pub fn build(&self) -> Result<Box<dyn Controller>, ParamError> {
+        Ok(Box::new(self.instantiate()?))
     }
 }
 

@@ -30,6 +30,7 @@
 
 mod build;
 pub mod check;
+mod controller;
 pub mod keys;
 mod merge;
 mod named;
@@ -40,6 +41,7 @@ pub mod warnings;
 
 pub use build::{ControllerSpec, NamedController};
 pub use check::Problem;
+pub use controller::ScenarioController;
 pub use named::{LookupError, load_named};
 
 use std::path::Path;

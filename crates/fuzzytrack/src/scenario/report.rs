@@ -23,7 +23,9 @@ pub struct RunResult {
     pub outcome: Outcome,
     /// Per-joint measures.
     pub metrics: Vec<JointMetrics>,
-    /// The recording.
+    /// Samples the run went through (the log's length when it was recorded).
+    pub samples: usize,
+    /// The recording; empty for a run under [`Record::Metrics`].
     pub log: Log,
     /// Wall-clock time of the simulation [s].
     pub wall_seconds: f64,
@@ -33,11 +35,31 @@ pub struct RunResult {
     pub spread: Option<Vec<JointMetrics>>,
 }
 
+/// What a run keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Record {
+    /// Every sample in the run's [`Log`], the measures from it.
+    Log,
+    /// Only the measures, computed as the run goes ([`metrics::OnlineMetrics`], the same
+    /// numbers to the bit): memory independent of the run's length.
+    Metrics,
+}
+
 /// Runs the given controllers of `scenario`, in parallel (one thread per controller, at most
 /// the machine's parallelism at a time), in the order given.
 #[must_use]
 pub fn run_all(scenario: &Scenario, controllers: &[&NamedController]) -> Vec<RunResult> {
-    run_all_with(scenario, controllers, None)
+    run_all_with(scenario, controllers, Record::Log, None)
+}
+
+/// [`run_all`], keeping what `record` says.
+#[must_use]
+pub fn run_all_keeping(
+    scenario: &Scenario,
+    controllers: &[&NamedController],
+    record: Record,
+) -> Vec<RunResult> {
+    run_all_with(scenario, controllers, record, None)
 }
 
 /// [`run_all`], cancelled when `cancel` is set: runs in flight end as
@@ -50,12 +72,13 @@ pub fn run_all_until(
     controllers: &[&NamedController],
     cancel: &AtomicBool,
 ) -> Vec<RunResult> {
-    run_all_with(scenario, controllers, Some(cancel))
+    run_all_with(scenario, controllers, Record::Log, Some(cancel))
 }
 
 fn run_all_with(
     scenario: &Scenario,
     controllers: &[&NamedController],
+    record: Record,
     cancel: Option<&AtomicBool>,
 ) -> Vec<RunResult> {
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -68,7 +91,7 @@ fn run_all_with(
         std::thread::scope(|s| {
             let handles: Vec<_> = chunk
                 .iter()
-                .map(|c| s.spawn(move || run_one_with(scenario, c, cancel)))
+                .map(|c| s.spawn(move || run_one_with(scenario, c, record, cancel)))
                 .collect();
             for (i, h) in handles.into_iter().enumerate() {
                 results[chunk_start + i] = Some(h.join().expect("a simulation thread panicked"));
@@ -81,22 +104,30 @@ fn run_all_with(
 /// Runs one controller of `scenario`.
 #[must_use]
 pub fn run_one(scenario: &Scenario, c: &NamedController) -> RunResult {
-    run_one_with(scenario, c, None)
+    run_one_with(scenario, c, Record::Log, None)
+}
+
+/// [`run_one`], keeping what `record` says.
+#[must_use]
+pub fn run_one_keeping(scenario: &Scenario, c: &NamedController, record: Record) -> RunResult {
+    run_one_with(scenario, c, record, None)
 }
 
 /// [`run_one`], cancelled when `cancel` is set (the outcome is then [`Outcome::Stopped`]).
 #[must_use]
 pub fn run_one_until(scenario: &Scenario, c: &NamedController, cancel: &AtomicBool) -> RunResult {
-    run_one_with(scenario, c, Some(cancel))
+    run_one_with(scenario, c, Record::Log, Some(cancel))
 }
 
+/// The controller is called without a vtable (see [`super::ScenarioController`]).
 fn run_one_with(
     scenario: &Scenario,
     c: &NamedController,
+    record: Record,
     cancel: Option<&AtomicBool>,
 ) -> RunResult {
-    let mut controller = c.build().expect("validated with the scenario");
-    run_controller_with(scenario, &c.name, controller.as_mut(), cancel)
+    let mut controller = c.instantiate().expect("validated with the scenario");
+    run_controller_with(scenario, &c.name, &mut controller, record, cancel)
 }
 
 /// Runs `controller` (any controller for the scenario's joints, e.g. one built outside it) in
@@ -109,7 +140,7 @@ pub fn run_controller(
     name: &str,
     controller: &mut dyn Controller,
 ) -> RunResult {
-    run_controller_with(scenario, name, controller, None)
+    run_controller_with(scenario, name, controller, Record::Log, None)
 }
 
 /// [`run_controller`], cancelled when `cancel` is set (the outcome is then
@@ -123,16 +154,37 @@ pub fn run_controller_until(
     controller: &mut dyn Controller,
     cancel: &AtomicBool,
 ) -> RunResult {
-    run_controller_with(scenario, name, controller, Some(cancel))
+    run_controller_with(scenario, name, controller, Record::Log, Some(cancel))
 }
 
-fn run_controller_with(
+fn run_controller_with<C: Controller + ?Sized>(
     scenario: &Scenario,
     name: &str,
-    controller: &mut dyn Controller,
+    controller: &mut C,
+    record: Record,
     cancel: Option<&AtomicBool>,
 ) -> RunResult {
     let mut sim = scenario.simulation();
+    if record == Record::Metrics {
+        let mut online = metrics::OnlineMetrics::new(
+            scenario.sim.period,
+            &scenario.command_limits(),
+            &scenario.metrics,
+        );
+        let start = Instant::now();
+        let outcome = sim
+            .run_into(controller, &mut online, cancel)
+            .expect("controllers are built for the scenario's robot");
+        return RunResult {
+            name: name.to_owned(),
+            outcome,
+            metrics: online.finish(),
+            samples: online.rows(),
+            log: Log::with_capacity(scenario.rig.dof(), 0),
+            wall_seconds: start.elapsed().as_secs_f64(),
+            spread: None,
+        };
+    }
     let start = Instant::now();
     let outcome = match cancel {
         None => sim.run(controller),
@@ -150,6 +202,7 @@ fn run_controller_with(
         name: name.to_owned(),
         outcome,
         metrics,
+        samples: sim.log().len(),
         log: sim.log().clone(),
         wall_seconds,
         spread: None,
@@ -390,7 +443,7 @@ pub fn results(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> Results 
             .map(|r| ControllerResult {
                 name: r.name.clone(),
                 outcome: OutcomeInfo::new(&r.outcome),
-                samples: r.log.len(),
+                samples: r.samples,
                 joints: r
                     .metrics
                     .iter()

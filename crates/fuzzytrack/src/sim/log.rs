@@ -151,6 +151,12 @@ impl Log {
         }
     }
 
+    /// Samples it has room for.
+    #[must_use]
+    pub fn capacity(&self) -> usize {
+        self.capacity
+    }
+
     /// Number of joints.
     #[must_use]
     pub fn dof(&self) -> usize {

@@ -165,7 +165,8 @@ pub struct Simulation<D: Dynamics> {
 
 impl<D: Dynamics> Simulation<D> {
     /// Validates the rig, the reference, the initial state and the settings against the
-    /// robot, and allocates every buffer. No safety supervision (see
+    /// robot, and allocates every buffer of the loop (the log's, at the first
+    /// [`Simulation::run`]). No safety supervision (see
     /// [`Simulation::with_safety`]).
     ///
     /// # Errors
@@ -186,7 +187,9 @@ impl<D: Dynamics> Simulation<D> {
         Ok(Self {
             twin,
             control,
-            log: Log::with_capacity(n, samples),
+            // Sized by the first `run` that records into it: a run into another sink
+            // (`run_into`) needs no room for its samples.
+            log: Log::with_capacity(n, 0),
         })
     }
 
@@ -255,9 +258,14 @@ impl<D: Dynamics> Simulation<D> {
         &mut self,
         controller: &mut C,
     ) -> Result<Outcome, DofMismatch> {
-        self.control
-            .run(controller, &mut self.twin, &mut self.log)
-            .map_err(dof_mismatch)
+        self.size_log();
+        run_into_until(
+            &mut self.control,
+            &mut self.twin,
+            controller,
+            &mut self.log,
+            None,
+        )
     }
 
     /// [`run`](Self::run), stopped early when `cancel` is set: the flag is read every
@@ -273,21 +281,63 @@ impl<D: Dynamics> Simulation<D> {
         controller: &mut C,
         cancel: &AtomicBool,
     ) -> Result<Outcome, DofMismatch> {
+        self.size_log();
         let (control, twin, log) = (&mut self.control, &mut self.twin, &mut self.log);
-        control.start(controller, twin, log).map_err(dof_mismatch)?;
-        let mut periods = 0u64;
-        loop {
-            if let Some(outcome) = control.step(controller, twin, log) {
-                return Ok(outcome);
-            }
-            periods += 1;
-            if periods.is_multiple_of(CANCEL_POLL_PERIODS) && cancel.load(Ordering::Relaxed) {
-                let stopped = Outcome::Stopped {
-                    time: control.next_time(),
-                    reason: StopReason::Cancelled,
-                };
-                return Ok(control.stop(twin, log, stopped));
-            }
+        run_into_until(control, twin, controller, log, Some(cancel))
+    }
+
+    /// Runs the closed loop as [`run`](Self::run) does, handing every row to `sink` instead
+    /// of the simulation's own log (left as it was): with a sink that keeps no samples, such
+    /// as [`crate::metrics::OnlineMetrics`], the run's memory does not depend on its length.
+    /// With `cancel`, stopped early as [`run_until`](Self::run_until).
+    ///
+    /// # Errors
+    /// [`DofMismatch`], as [`run`](Self::run).
+    pub fn run_into<C: Controller + ?Sized, S: LogSink + ?Sized>(
+        &mut self,
+        controller: &mut C,
+        sink: &mut S,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Outcome, DofMismatch> {
+        run_into_until(&mut self.control, &mut self.twin, controller, sink, cancel)
+    }
+
+    /// Makes room in the log for a whole run (once).
+    fn size_log(&mut self) {
+        let samples = self.control.samples();
+        if self.log.capacity() < samples {
+            self.log = Log::with_capacity(self.control.dof(), samples);
+        }
+    }
+}
+
+/// The loop against the twin into `sink`, polling `cancel` (if any) every
+/// [`CANCEL_POLL_PERIODS`] periods.
+fn run_into_until<D: Dynamics, C: Controller + ?Sized, S: LogSink + ?Sized>(
+    control: &mut ControlLoop,
+    twin: &mut Twin<D>,
+    controller: &mut C,
+    sink: &mut S,
+    cancel: Option<&AtomicBool>,
+) -> Result<Outcome, DofMismatch> {
+    let Some(cancel) = cancel else {
+        return control.run(controller, twin, sink).map_err(dof_mismatch);
+    };
+    control
+        .start(controller, twin, sink)
+        .map_err(dof_mismatch)?;
+    let mut periods = 0u64;
+    loop {
+        if let Some(outcome) = control.step(controller, twin, sink) {
+            return Ok(outcome);
+        }
+        periods += 1;
+        if periods.is_multiple_of(CANCEL_POLL_PERIODS) && cancel.load(Ordering::Relaxed) {
+            let stopped = Outcome::Stopped {
+                time: control.next_time(),
+                reason: StopReason::Cancelled,
+            };
+            return Ok(control.stop(twin, sink, stopped));
         }
     }
 }

@@ -550,20 +550,22 @@ impl Study {
         let limits = s.command_limits();
         let mut runs = Vec::with_capacity(s.controllers.len());
         for c in &s.controllers {
-            let mut controller = c.build().expect("validated with the trial's scenario");
-            let outcome = match cancel {
-                None => sim.run(controller.as_mut()),
-                Some(cancel) => sim.run_until(controller.as_mut(), cancel),
-            }
-            .expect("controllers are built for the scenario's robot");
+            // Static dispatch, and the measures as the run goes: no samples are kept, so a
+            // trial's memory does not depend on the run's length.
+            let mut controller = c
+                .instantiate()
+                .expect("validated with the trial's scenario");
+            let mut online = metrics::OnlineMetrics::new(s.sim.period, &limits, &s.metrics);
+            let outcome = sim
+                .run_into(&mut controller, &mut online, cancel)
+                .expect("controllers are built for the scenario's robot");
             if let Outcome::Stopped { .. } = outcome {
                 return Ok(None);
             }
-            let metrics = metrics::from_log(sim.log(), s.sim.period, &limits, &s.metrics);
             runs.push(ControllerRun {
                 name: c.name.clone(),
                 outcome,
-                metrics,
+                metrics: online.finish(),
             });
         }
         Ok(Some(TrialResult { draws, runs }))

@@ -1,7 +1,9 @@
 //! Runs one controller of the paper's experiment many times, for profilers
 //! (`valgrind --tool=callgrind target/release/examples/profile_run FLC twin 20 [SUBSTEPS]`).
-//! The plant is `twin`, `ideal` (every rig imperfection off) or `textbook` (the C++ reference's
-//! set-up, `scenarios/textbook.toml`).
+//! The plant is `twin`, `ideal` (every rig imperfection off), `textbook` (the C++ reference's
+//! set-up, `scenarios/textbook.toml`) or `trial` (trial 0 of `scenarios/robustness.toml`, as
+//! `sweep` runs it: gear backlash, so the general path of the twin). The controller is called
+//! as `compare` and `sweep` call it (`NamedController::instantiate`, no vtable).
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -12,7 +14,13 @@ fn main() {
         "twin" => fuzzytrack::scenario::Scenario::paper(),
         "ideal" => fuzzytrack::scenario::Scenario::paper().idealised(),
         "textbook" => fuzzytrack_bench::textbook::scenario(),
-        other => panic!("unknown plant {other}: twin, ideal or textbook"),
+        "trial" => {
+            let nominal = fuzzytrack::scenario::Scenario::builtin("robustness").expect("built in");
+            let study = fuzzytrack::study::Study::new(&nominal, None, Default::default())
+                .expect("the built-in study");
+            study.trial_scenario(0).expect("trial 0").1
+        }
+        other => panic!("unknown plant {other}: twin, ideal, textbook or trial"),
     };
     if let Some(sub) = args.get(4).and_then(|s| s.parse().ok()) {
         scenario.sim.substeps = sub;
@@ -21,11 +29,11 @@ fn main() {
     let mut c = scenario
         .controller(name)
         .expect("controller")
-        .build()
+        .instantiate()
         .unwrap();
     let start = std::time::Instant::now();
     for _ in 0..reps {
-        sim.run(c.as_mut()).unwrap();
+        sim.run(&mut c).unwrap();
     }
     eprintln!(
         "{name} on {plant}: {:.3} ms per run",

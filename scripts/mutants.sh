@@ -13,6 +13,10 @@
 # Then `scripts/mutants.sh --confirm` reruns every mutant that a module's filtered tests missed
 # against the whole test suite of its crate, so that a mutant counts as missed only if no test
 # at all catches it. docs/mutants.md lists each survivor with the reason it is equivalent.
+#
+# $MUTANTS_ARGS is passed on to cargo-mutants, e.g. "--shard 0/8 --sharding round-robin" to
+# test every eighth mutant of a large module, or "--baseline=skip --timeout 180" after a green
+# `cargo test`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 chain_tests=$(for f in crates/fuzzytrack/tests/chain_*.rs; do basename "$f" .rs; done)
@@ -51,9 +55,9 @@ module() {
 
 run() {
     local name=$1
-    # shellcheck disable=SC2046
+    # shellcheck disable=SC2046,SC2086
     nice -n 10 cargo mutants --profile mutants --jobs 1 --minimum-test-timeout 120 \
-        --output "$out/$name" $(module "$name" | tr '\n' ' ') || true
+        --output "$out/$name" $(module "$name" | tr '\n' ' ') ${MUTANTS_ARGS:-} || true
     echo "== $name: $(wc -l < "$out/$name/mutants.out/caught.txt") caught," \
         "$(wc -l < "$out/$name/mutants.out/missed.txt") missed," \
         "$(wc -l < "$out/$name/mutants.out/timeout.txt") timeout," \
@@ -71,10 +75,10 @@ confirm() {
     pkg=fuzzytrack
     [[ $name == engine ]] && pkg=fuzzytrack-fis
     while IFS= read -r re; do args+=(--re "$re"); done < <(escape < "$missed")
-    # shellcheck disable=SC2046
+    # shellcheck disable=SC2046,SC2086
     nice -n 10 cargo mutants --profile mutants --jobs 1 --minimum-test-timeout 300 \
         --output "$out/$name-confirm" -p "$pkg" $(module "$name" | head -1 | cut -d' ' -f3-4) \
-        "${args[@]}" || true
+        "${args[@]}" ${MUTANTS_ARGS:-} || true
     echo "== $name, whole suite: $(wc -l < "$out/$name-confirm/mutants.out/missed.txt") missed"
 }
 

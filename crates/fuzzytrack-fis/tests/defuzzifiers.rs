@@ -3,8 +3,8 @@
 
 use approx::assert_abs_diff_eq;
 use fuzzytrack_fis::{
-    DefuzzMethod as D, Fis, FisDefinition, FisType, ImpMethod, InputDef, MembershipFunction as M,
-    OutputDef, RuleDef, defuzzify,
+    AggMethod, DefuzzMethod as D, Fis, FisDefinition, FisType, ImpMethod, InputDef,
+    MembershipFunction as M, OutputDef, RuleDef, defuzzify,
 };
 
 /// `mf` sampled on 101 points of [lo, hi], as a Mamdani output is.
@@ -188,6 +188,71 @@ fn clipped_triangle_through_a_mamdani_system() {
         let fis = one_rule(tri.clone(), 0.5, ImpMethod::Prod, m);
         assert_abs_diff_eq!(eval1(&fis, 3.0), 5.0, epsilon = 1e-12);
     }
+}
+
+#[test]
+fn a_negated_consequent_is_the_complement_of_its_term() {
+    // 'x is all -> y is not T' with T = trimf [0 10 10] (mu = y / 10): the output set is
+    // 1 - y / 10, the right triangle of `right_triangle_discrete_centroid_and_bisector`, whose
+    // discrete centroid on 101 points is 166.65 / 50.5 = 3.3.
+    let mut def = FisDefinition::new("not", FisType::Mamdani)
+        .input(InputDef::new("x", [0.0, 10.0]).term(
+            "all",
+            M::Trapezoidal {
+                a: -1.0,
+                b: 0.0,
+                c: 10.0,
+                d: 11.0,
+            },
+        ))
+        .output(OutputDef::new("y", [0.0, 10.0]).term(
+            "T",
+            M::Triangular {
+                a: 0.0,
+                b: 10.0,
+                c: 10.0,
+            },
+        ))
+        .rule(RuleDef::and(&[1], &[-1]));
+    def.imp_method = ImpMethod::Min;
+    def.defuzz_method = D::Centroid;
+    let fis = Fis::new(def).unwrap();
+    assert_abs_diff_eq!(eval1(&fis, 3.0), 3.3, epsilon = 1e-12);
+}
+
+#[test]
+fn probor_aggregation_by_hand() {
+    // Two rules of weight 0.5 on 'x is all', product implication, probor aggregation:
+    // 'y is LEFT' (trapmf [-1 -1 4 5]: 1 up to y = 4) and 'y is ALL' (1 everywhere). On
+    // y <= 4 the aggregate is 0.5 + 0.5 - 0.5 * 0.5 = 0.75, on 4 < y < 5 it is
+    // 0.5 + 0.25 mu < 0.75, beyond 5 it is 0.5. The maximum is the plateau y_k = k / 10,
+    // k = 0..40, whose mean (mom) is 2.
+    let all = M::Trapezoidal {
+        a: -1.0,
+        b: 0.0,
+        c: 10.0,
+        d: 11.0,
+    };
+    let left = M::Trapezoidal {
+        a: -1.0,
+        b: -1.0,
+        c: 4.0,
+        d: 5.0,
+    };
+    let mut def = FisDefinition::new("probor", FisType::Mamdani)
+        .input(InputDef::new("x", [0.0, 10.0]).term("all", all.clone()))
+        .output(
+            OutputDef::new("y", [0.0, 10.0])
+                .term("LEFT", left)
+                .term("ALL", all),
+        )
+        .rule(RuleDef::and(&[1], &[1]).weight(0.5))
+        .rule(RuleDef::and(&[1], &[2]).weight(0.5));
+    def.imp_method = ImpMethod::Prod;
+    def.agg_method = AggMethod::Probor;
+    def.defuzz_method = D::Mom;
+    let fis = Fis::new(def).unwrap();
+    assert_abs_diff_eq!(eval1(&fis, 3.0), 2.0, epsilon = 1e-12);
 }
 
 #[test]

@@ -4,7 +4,10 @@
 mod common;
 
 use approx::assert_abs_diff_eq;
-use fuzzytrack_fis::{Fis, OutputStatus};
+use fuzzytrack_fis::{
+    Fis, FisDefinition, FisType, InputDef, MembershipFunction as M, OutputDef, OutputStatus,
+    RuleDef,
+};
 
 fn paper() -> Fis {
     Fis::load(common::fis_dir().join("paper-4rule.fis")).unwrap()
@@ -85,4 +88,36 @@ fn describe_lists_variables_terms_and_rules() {
         "{pd}"
     );
     assert!(pd.contains("direct (MATLAB's)"), "{pd}");
+}
+
+#[test]
+fn direct_arithmetic_strengths_are_relative_to_the_strongest_rule() {
+    // Triangles and trapezoids: no log space. Both rules see 'x is all' (degree 1 on the
+    // range), so their strengths are their weights, 0.5 and 0.25, relative 1 and 0.5.
+    let all = M::Trapezoidal {
+        a: -1.0,
+        b: 0.0,
+        c: 10.0,
+        d: 11.0,
+    };
+    let tri = M::Triangular {
+        a: 0.0,
+        b: 5.0,
+        c: 10.0,
+    };
+    let def = FisDefinition::new("two", FisType::Mamdani)
+        .input(InputDef::new("x", [0.0, 10.0]).term("all", all))
+        .output(OutputDef::new("y", [0.0, 10.0]).term("T", tri))
+        .rule(RuleDef::and(&[1], &[1]).weight(0.5))
+        .rule(RuleDef::and(&[1], &[1]).weight(0.25));
+    let fis = Fis::new(def).unwrap();
+    assert!(!fis.uses_log_space());
+    assert_eq!(fis.input_range(0), [0.0, 10.0]);
+    let ex = fis.explain(&[3.0]);
+    assert_eq!(ex.rules.len(), 2);
+    assert_eq!(ex.rules[0].strength, 0.5);
+    assert_eq!(ex.rules[1].strength, 0.25);
+    assert_eq!(ex.rules[0].relative, 1.0);
+    assert_eq!(ex.rules[1].relative, 0.5);
+    assert_abs_diff_eq!(ex.rules[1].ln_strength, 0.25f64.ln(), epsilon = 1e-15);
 }

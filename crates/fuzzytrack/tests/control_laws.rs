@@ -171,6 +171,12 @@ fn flc_matches_eq_25_at_points_known_by_hand() {
     let ed = [ln3 / 0.1, ln3 / 0.09];
     let s = Sample::with_errors([0.2, -0.1], [0.5, 0.0], e, ed);
     assert_close(update(&mut flc, &s), [7.0, 1.0], 1e-12);
+    // The same law one joint at a time, as the Python binding calls it.
+    assert_close(
+        [flc.command(0, e[0], ed[0]), flc.command(1, e[1], ed[1])],
+        [7.0, 1.0],
+        1e-12,
+    );
     // The logged Lyapunov function of eq. (22), V = (e² + ed²) / 2 per joint.
     let mut v = [0.0; 2];
     flc.internals(&mut v);

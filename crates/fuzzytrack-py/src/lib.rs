@@ -23,6 +23,7 @@ mod errors;
 mod fis;
 mod interrupt;
 mod robot;
+mod robot_dh;
 mod scenario;
 mod study;
 

@@ -8,12 +8,13 @@ use pyo3::prelude::*;
 
 use crate::arrays::{Samples, output, same_len};
 use crate::errors;
+use crate::robot_dh;
 
 /// A robot's rigid-body dynamics ``M(q) qdd + C(q, qd) qd + g(q) = tau``.
 ///
 /// Build it with ``Robot.builtin(name)`` (``"planar2"``: the paper's arm in closed form;
 /// ``"paper-2link"``, ``"puma560"``, ``"panda"``, ...), ``Robot.from_urdf(path)``,
-/// ``Robot.from_dh(path)`` or ``Robot.load(name_or_path)``. Every algorithm takes one state
+/// ``Robot.from_dh(path or arrays)`` or ``Robot.load(name_or_path)``. Every algorithm takes one state
 /// ``(dof,)`` or a trajectory ``(n, dof)`` (time-major) and returns the same layout; matrices
 /// come as ``(dof, dof)`` or ``(n, dof, dof)``. Units: rad, rad/s, rad/s², N m, kg m².
 #[pyclass(module = "fuzzytrack", name = "Robot", frozen)]
@@ -189,14 +190,107 @@ impl PyRobot {
         })
     }
 
-    /// Loads a serial chain from a standard or modified DH table in TOML.
+    /// A serial chain from Denavit-Hartenberg parameters: a DH table file in TOML (``table``
+    /// a path, nothing else given), or arrays, one row per joint from the base out:
+    ///
+    /// - ``table`` ``(n, 4)``: ``[a, alpha, d, theta]`` [m, rad, m, rad]; ``theta`` (revolute)
+    ///   or ``d`` (prismatic) is the offset the joint variable adds to;
+    /// - ``masses`` ``(n,)`` [kg], ``coms`` ``(n, 3)`` [m] and ``inertias`` ``(n, 3, 3)`` (or
+    ///   ``(n, 3)``, the diagonal) [kg m²] about each centre of mass, all in DH frame i;
+    /// - ``convention``: ``"standard"`` (Denavit-Hartenberg, Corke's ``RevoluteDH``) or
+    ///   ``"modified"`` (Craig, ``RevoluteMDH``: row i holds ``a_(i-1), alpha_(i-1), d_i,
+    ///   theta_i``);
+    /// - ``joints``: ``"RRP..."`` or a list of ``"revolute"``/``"prismatic"`` (default all
+    ///   revolute); ``qlim`` ``(n, 2)``; ``velocity_max``, ``effort_max``, joint-side
+    ///   ``armature`` [kg m²], ``damping`` [N m s/rad] and Coulomb ``friction`` [N m]: a number
+    ///   or one per joint; ``waive_triangle_inequality``: a bool or one per link;
+    ///   ``link_names``, ``joint_names``; ``base_xyz``, ``base_rpy``: frame 0 in the base.
+    ///
+    /// The arrays are checked by the DH file loader, with its messages: row i is ``link[i]``
+    /// (``Robot.from_dh: link[1].mass = -1: ...``).
+    ///
+    /// >>> r = Robot.from_dh([[0.154, 0, 0, 0], [0.205, 0, 0, 0]], masses=[0.471, 0.096],
+    /// ...                   coms=[[0, 0, 0], [-0.1025, 0, 0]],
+    /// ...                   inertias=[[1e-6, 0.00093, 0.00093], [1e-6, 0.00033, 0.00033]])
     #[staticmethod]
-    #[pyo3(signature = (path, gravity = None))]
-    fn from_dh(path: std::path::PathBuf, gravity: Option<[f64; 3]>) -> PyResult<Self> {
-        let chain = dh::from_file(&path).map_err(errors::robot)?;
+    #[pyo3(signature = (
+        table, masses = None, coms = None, inertias = None, *, convention = "standard",
+        joints = None, qlim = None, velocity_max = None, effort_max = None, armature = None,
+        damping = None, friction = None, waive_triangle_inequality = None, link_names = None,
+        joint_names = None, name = "dh", base_xyz = None, base_rpy = None, gravity = None
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn from_dh<'py>(
+        table: &Bound<'py, PyAny>,
+        masses: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        coms: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        inertias: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        convention: &str,
+        joints: Option<&Bound<'py, PyAny>>,
+        qlim: Option<PyArrayLikeDyn<'py, f64, AllowTypeChange>>,
+        velocity_max: Option<&Bound<'py, PyAny>>,
+        effort_max: Option<&Bound<'py, PyAny>>,
+        armature: Option<&Bound<'py, PyAny>>,
+        damping: Option<&Bound<'py, PyAny>>,
+        friction: Option<&Bound<'py, PyAny>>,
+        waive_triangle_inequality: Option<&Bound<'py, PyAny>>,
+        link_names: Option<Vec<String>>,
+        joint_names: Option<Vec<String>>,
+        name: &str,
+        base_xyz: Option<[f64; 3]>,
+        base_rpy: Option<[f64; 3]>,
+        gravity: Option<[f64; 3]>,
+    ) -> PyResult<Self> {
+        if let Ok(path) = table.extract::<std::path::PathBuf>() {
+            if masses.is_some() || coms.is_some() || inertias.is_some() {
+                return Err(errors::robot(format!(
+                    "{}: a DH file holds its masses, centres of mass and inertias; give either the file or the arrays",
+                    path.display()
+                )));
+            }
+            let chain = dh::from_file(&path).map_err(errors::robot)?;
+            return Ok(Self {
+                robot: with_gravity(chain, gravity)?,
+                name: path.display().to_string(),
+            });
+        }
+        let (Some(masses), Some(coms), Some(inertias)) = (masses, coms, inertias) else {
+            return Err(errors::robot(format!(
+                "{}: a DH table of arrays needs masses, coms and inertias",
+                robot_dh::ORIGIN
+            )));
+        };
+        let table: PyArrayLikeDyn<'py, f64, AllowTypeChange> = table.extract().map_err(|_| {
+            errors::shape(
+                "table: expected a DH file or an (n, 4) array of rows [a, alpha, d, theta]",
+            )
+        })?;
+        let arrays = robot_dh::DhArrays {
+            table: &table,
+            masses: &masses,
+            coms: &coms,
+            inertias: &inertias,
+            convention,
+            joints,
+            qlim: qlim.as_ref(),
+            per_joint: [
+                ("velocity_max", velocity_max),
+                ("effort_max", effort_max),
+                ("armature", armature),
+                ("damping", damping),
+                ("friction", friction),
+            ],
+            waive_triangle_inequality,
+            link_names,
+            joint_names,
+            name,
+            base_placement: (base_xyz.is_some() || base_rpy.is_some())
+                .then(|| (base_xyz.unwrap_or_default(), base_rpy.unwrap_or_default())),
+        };
+        let chain = robot_dh::chain(&arrays)?;
         Ok(Self {
             robot: with_gravity(chain, gravity)?,
-            name: path.display().to_string(),
+            name: name.to_owned(),
         })
     }
 

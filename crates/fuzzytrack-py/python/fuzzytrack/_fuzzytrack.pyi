@@ -54,7 +54,28 @@ class Robot:
     @staticmethod
     def from_urdf(path: StrPath, gravity: Optional[Sequence[float]] = None) -> Robot: ...
     @staticmethod
-    def from_dh(path: StrPath, gravity: Optional[Sequence[float]] = None) -> Robot: ...
+    def from_dh(
+        table: Union[StrPath, ArrayLike],
+        masses: Optional[ArrayLike] = None,
+        coms: Optional[ArrayLike] = None,
+        inertias: Optional[ArrayLike] = None,
+        *,
+        convention: Literal["standard", "modified"] = "standard",
+        joints: Optional[Union[str, Sequence[Literal["revolute", "prismatic"]]]] = None,
+        qlim: Optional[ArrayLike] = None,
+        velocity_max: Optional[Gains] = None,
+        effort_max: Optional[Gains] = None,
+        armature: Optional[Gains] = None,
+        damping: Optional[Gains] = None,
+        friction: Optional[Gains] = None,
+        waive_triangle_inequality: Optional[Union[bool, Sequence[bool]]] = None,
+        link_names: Optional[Sequence[str]] = None,
+        joint_names: Optional[Sequence[str]] = None,
+        name: str = "dh",
+        base_xyz: Optional[Sequence[float]] = None,
+        base_rpy: Optional[Sequence[float]] = None,
+        gravity: Optional[Sequence[float]] = None,
+    ) -> Robot: ...
     @property
     def dof(self) -> int: ...
     @property

@@ -1,11 +1,10 @@
 //! `fuzzytrack.Study` and `StudyResult`: robustness studies (a scenario's `[study]`), run in
 //! parallel with a progress callback, or read back from a `fuzzytrack sweep` folder.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use fuzzytrack::scenario::Scenario;
-use fuzzytrack::study::results::{self, Blocks, Layout, Manifest};
+use fuzzytrack::study::results::{self, Blocks, Journal, Layout, Manifest};
 use fuzzytrack::study::{Shard, Study, StudyOptions, run as study_run, summary};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
@@ -102,30 +101,66 @@ impl PyStudy {
     /// released while trials run; Ctrl-C stops the trials in flight within a few
     /// milliseconds of computing and raises ``KeyboardInterrupt`` (nothing is returned).
     /// Results are the same as ``fuzzytrack sweep``'s for any thread count.
-    #[pyo3(signature = (jobs = None, progress = None))]
+    ///
+    /// ``journal=FOLDER`` keeps the study in a folder laid out as ``fuzzytrack sweep --out
+    /// FOLDER``'s: each finished trial is appended to ``journal.csv`` as it arrives, so that a
+    /// run stopped by Ctrl-C, an exception or a crash continues where it stopped when it is
+    /// called again with the same folder (only the missing trials run; ``progress`` counts
+    /// the ones done before). A folder of another study is refused. When every trial is
+    /// done, ``results.csv``, ``summary.json`` and ``summary.md`` are written; the folder is
+    /// then what ``load_study`` reads, and ``fuzzytrack sweep --resume --out FOLDER`` accepts
+    /// it too.
+    #[pyo3(signature = (jobs = None, progress = None, journal = None))]
     fn run(
         &self,
         py: Python<'_>,
         jobs: Option<usize>,
         progress: Option<Py<PyAny>>,
+        journal: Option<PathBuf>,
     ) -> PyResult<PyStudyResult> {
         let study = &self.study;
         study.check_supports().map_err(errors::study)?;
         let trials = study.shard_trials(Shard::ALL);
         let threads = study_run::default_threads(jobs);
+        let layout = study.layout();
+        let (mut writer, done) = match &journal {
+            Some(dir) => match open_folder(study, &layout, dir)? {
+                Folder::Complete(blocks) => return Ok(self.result(blocks)),
+                Folder::Running(writer, done) => (Some(writer), done),
+            },
+            None => (None, Blocks::default()),
+        };
+        let todo: Vec<usize> = trials
+            .iter()
+            .copied()
+            .filter(|t| !done.trials.contains_key(t))
+            .collect();
         let total = trials.len();
+        let dir = journal.as_deref().unwrap_or(Path::new(""));
         let outcome = interruptible(py, |cancel| {
-            study_run::validate(study, &trials, threads)
+            study_run::validate(study, &todo, threads)
                 .map_err(study_run::ExecuteError::<PyErr>::Study)?;
-            let mut rows: BTreeMap<usize, String> = BTreeMap::new();
-            let r = study_run::execute_until(study, &trials, threads, cancel, |t| {
-                rows.insert(t.draws.trial, results::rows(study, &t));
+            let mut rows = done.trials;
+            let r = study_run::execute_until(study, &todo, threads, cancel, |t| {
+                let block = results::rows(study, &t);
+                if let Some(w) = writer.as_mut() {
+                    w.append(&block).map_err(|e| {
+                        errors::study(format!(
+                            "{}: cannot write: {e}",
+                            dir.join(results::JOURNAL).display()
+                        ))
+                    })?;
+                }
+                rows.insert(t.draws.trial, block);
                 let done = rows.len();
                 match &progress {
                     Some(cb) => Python::attach(|py| cb.call1(py, (done, total)).map(drop)),
                     None => Ok(()),
                 }
             });
+            if let Some(w) = writer.as_mut() {
+                w.sync().ok();
+            }
             r.map(|()| rows)
         })?;
         let rows = match outcome {
@@ -133,14 +168,14 @@ impl PyStudy {
             Err(study_run::ExecuteError::Sink(e)) => return Err(e),
             Err(e) => return Err(errors::study(e)),
         };
-        let layout = study.layout();
-        let text: String = rows.into_values().collect();
-        let blocks = Blocks::parse(&text, &layout, true).map_err(errors::study)?;
-        Ok(PyStudyResult {
-            study: study.clone(),
-            layout,
-            blocks,
-        })
+        let blocks = match &journal {
+            Some(dir) => complete_folder(study, &layout, dir, &trials)?,
+            None => {
+                let text: String = rows.into_values().collect();
+                Blocks::parse(&text, &layout, true).map_err(errors::study)?
+            }
+        };
+        Ok(self.result(blocks))
     }
 
     fn __repr__(&self) -> String {
@@ -153,6 +188,91 @@ impl PyStudy {
             self.params()
         )
     }
+}
+
+impl PyStudy {
+    fn result(&self, blocks: Blocks) -> PyStudyResult {
+        PyStudyResult {
+            study: self.study.clone(),
+            layout: self.study.layout(),
+            blocks,
+        }
+    }
+}
+
+/// A journal folder of `Study.run`.
+enum Folder {
+    /// Every trial done (`results.csv`).
+    Complete(Blocks),
+    /// The journal, open for appending, and the trials it holds.
+    Running(Journal, Blocks),
+}
+
+/// Opens `dir` as the journal folder of `study`: a new (or empty) folder gets the study's
+/// manifest and scenario, a folder of this study is continued, anything else is refused.
+fn open_folder(study: &Study, layout: &Layout, dir: &Path) -> PyResult<Folder> {
+    let io = |e: std::io::Error| errors::study(format!("{}: {e}", dir.display()));
+    let manifest = Manifest::new(study, Shard::ALL);
+    if dir.join(results::MANIFEST).exists() {
+        let previous = Manifest::read(dir).map_err(errors::study)?;
+        let mut d = previous.differences(&manifest);
+        if previous.shard.count != 1 {
+            d.push(format!(
+                "shard {}/{} (Study.run runs every trial)",
+                previous.shard.index, previous.shard.count
+            ));
+        }
+        if !d.is_empty() {
+            return Err(errors::study(format!(
+                "{}: cannot resume: this folder holds another study ({}); choose another journal folder",
+                dir.display(),
+                d.join("; ")
+            )));
+        }
+        if dir.join(results::RESULTS).exists() {
+            let blocks = results::read_results(dir, layout).map_err(errors::study)?;
+            return Ok(Folder::Complete(blocks));
+        }
+    } else {
+        if dir.exists() && std::fs::read_dir(dir).map_err(io)?.next().is_some() {
+            return Err(errors::study(format!(
+                "{}: exists and is not a study folder (no {}); choose another journal folder",
+                dir.display(),
+                results::MANIFEST
+            )));
+        }
+        std::fs::create_dir_all(dir).map_err(io)?;
+        results::write_atomic(&dir.join(results::SCENARIO), study.source.as_bytes()).map_err(io)?;
+        results::write_atomic(&dir.join(results::MANIFEST), manifest.to_text().as_bytes())
+            .map_err(io)?;
+    }
+    let (journal, done) = Journal::open(dir, layout).map_err(errors::study)?;
+    Ok(Folder::Running(journal, done))
+}
+
+/// Completes a journal folder: `results.csv` from the journal, then the summaries.
+fn complete_folder(
+    study: &Study,
+    layout: &Layout,
+    dir: &Path,
+    trials: &[usize],
+) -> PyResult<Blocks> {
+    let blocks = results::finish(dir, layout, trials).map_err(errors::study)?;
+    for (name, bytes) in summaries(study, &blocks)? {
+        results::write_atomic(&dir.join(name), &bytes)
+            .map_err(|e| errors::study(format!("{}: {e}", dir.join(name).display())))?;
+    }
+    Ok(blocks)
+}
+
+/// `summary.md` and `summary.json` of `fuzzytrack sweep`.
+fn summaries(study: &Study, blocks: &Blocks) -> PyResult<[(&'static str, Vec<u8>); 2]> {
+    let s = summary::summarise(study, blocks);
+    let json = serde_json::to_string_pretty(&s).map_err(errors::study)? + "\n";
+    Ok([
+        ("summary.md", s.to_markdown().into_bytes()),
+        ("summary.json", json.into_bytes()),
+    ])
 }
 
 /// The rows of a finished study and its statistics.
@@ -306,8 +426,7 @@ impl PyStudyResult {
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         let io = |e: std::io::Error| errors::study(format!("{}: {e}", folder.display()));
         std::fs::create_dir_all(&tmp).map_err(io)?;
-        let s = summary::summarise(&self.study, &self.blocks);
-        let json = serde_json::to_string_pretty(&s).map_err(errors::study)? + "\n";
+        let [md, json] = summaries(&self.study, &self.blocks)?;
         let files: [(&str, Vec<u8>); 5] = [
             (
                 results::MANIFEST,
@@ -317,8 +436,8 @@ impl PyStudyResult {
             ),
             (results::SCENARIO, self.study.source.clone().into_bytes()),
             (results::RESULTS, self.results_csv().into_bytes()),
-            ("summary.md", s.to_markdown().into_bytes()),
-            ("summary.json", json.into_bytes()),
+            md,
+            json,
         ];
         let written = files
             .iter()

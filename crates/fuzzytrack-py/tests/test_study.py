@@ -1,5 +1,5 @@
 """Study: the same rows and statistics as fuzzytrack sweep, progress, arrays, a saved folder
-read back (Ctrl-C: test_interrupt.py)."""
+read back, a journal that resumes (Ctrl-C: test_interrupt.py)."""
 
 import json
 
@@ -63,3 +63,56 @@ def test_load_study_reads_a_sweep_folder(swept, result, tmp_path):
 def test_errors():
     with pytest.raises(ft.StudyError, match="no \\[study\\] section"):
         ft.Study("paper")
+
+
+class Stop(Exception):
+    pass
+
+
+def test_a_journal_continues_where_the_run_stopped(cli, swept, result, tmp_path):
+    res, _ = result
+    folder = tmp_path / "study"
+
+    def stop_after_two(done, total):
+        if done == 2:
+            raise Stop
+
+    with pytest.raises(Stop):
+        ft.Study("robustness", trials=TRIALS).run(jobs=1, progress=stop_after_two, journal=folder)
+    journal = (folder / "journal.csv").read_text().splitlines()
+    assert len(journal) == 1 + 2 * len(res.controllers)  # the header, two trials
+    assert not (folder / "results.csv").exists()
+    # Called again: only the four missing trials run, and the rows are the uninterrupted ones.
+    calls = []
+    again = ft.Study("robustness", trials=TRIALS).run(jobs=2, progress=lambda d, t: calls.append((d, t)), journal=folder)
+    assert calls == [(k, TRIALS) for k in range(3, TRIALS + 1)]
+    assert again.results_csv() == res.results_csv() == (swept / "results.csv").read_text()
+    assert not (folder / "journal.csv").exists()
+    assert json.loads((folder / "summary.json").read_text()) == res.summary()
+    assert (folder / "summary.md").read_text() == res.markdown()
+    assert ft.load_study(folder).summary() == res.summary()
+    # Complete: nothing runs.
+    calls.clear()
+    third = ft.Study("robustness", trials=TRIALS).run(progress=lambda d, t: calls.append(d), journal=folder)
+    assert calls == [] and third.results_csv() == res.results_csv()
+
+
+def test_the_command_line_continues_a_python_journal(cli, swept, tmp_path):
+    folder = tmp_path / "study"
+    with pytest.raises(Stop):
+        ft.Study("robustness", trials=TRIALS).run(jobs=1, progress=lambda d, t: (_ for _ in ()).throw(Stop()), journal=folder)
+    run_cli(cli, "sweep", "robustness", "--resume", "--jobs", "2", "--no-figures", "--out", str(folder))
+    assert (folder / "results.csv").read_text() == (swept / "results.csv").read_text()
+
+
+def test_a_journal_folder_of_something_else_is_refused_and_left_alone(tmp_path):
+    folder = tmp_path / "study"
+    ft.Study("robustness", trials=2).run(journal=folder)
+    with pytest.raises(ft.StudyError, match="cannot resume: this folder holds another study"):
+        ft.Study("robustness", trials=2, seed=5).run(journal=folder)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    with pytest.raises(ft.StudyError, match="is not a study folder"):
+        ft.Study("robustness", trials=2).run(journal=mine)
+    assert [p.name for p in mine.iterdir()] == ["notes.txt"]

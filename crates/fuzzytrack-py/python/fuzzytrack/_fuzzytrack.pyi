@@ -241,7 +241,10 @@ class Study:
     @property
     def params(self) -> list[str]: ...
     def run(
-        self, jobs: Optional[int] = None, progress: Optional[Callable[[int, int], Any]] = None
+        self,
+        jobs: Optional[int] = None,
+        progress: Optional[Callable[[int, int], Any]] = None,
+        journal: Optional[StrPath] = None,
     ) -> StudyResult: ...
 
 class StudyResult:

@@ -15,11 +15,15 @@
 //! - [`safety`]: the safety supervisor (limits, sensor plausibility, watchdog);
 //! - [`runtime`]: the same loop in real time (deadlines, real-time scheduling, a lock-free log);
 //! - [`metrics`]: the paper's performance measures and more;
-//! - [`study`] and [`tune`]: robustness studies and equal-budget gain tuning over scenarios.
+//! - [`study`] and [`tune`]: robustness studies and equal-budget gain tuning over scenarios;
+//! - [`identify`]: the twin's parameters and the arm's base inertial parameters from logged
+//!   runs.
 
 pub mod control;
 pub mod error;
 pub mod hardware;
+#[cfg(feature = "identify")]
+pub mod identify;
 pub mod metrics;
 pub mod model;
 pub mod numeric;

@@ -208,7 +208,7 @@ impl BaseParameters {
 }
 
 /// `x` with `digits` significant digits, without trailing zeros (`0.023716`, `1`, `2.5e-7`).
-fn significant(x: f64, digits: usize) -> String {
+pub(crate) fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }

@@ -38,7 +38,10 @@
 //! the combinations the data do not determine follow [`super::stats`], with each base
 //! parameter's nominal value (from the scenario) as its size.
 
-use nalgebra::DMatrix;
+// Loops over joints index several parallel per-joint arrays at once.
+#![allow(clippy::needless_range_loop)]
+
+use nalgebra::{DMatrix, DVector};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -271,11 +274,19 @@ fn torque_parts(scenario: &Scenario, log: &RunLog, i: usize) -> (Vec<f64>, f64, 
     };
     // The held drive output of period k, and its mean over periods k-1 and k.
     let held = |out: &dyn Fn(f64) -> f64| -> Vec<f64> {
-        (0..log.len()).map(|k| out(j.dac.output(applied(k)))).collect()
+        (0..log.len())
+            .map(|k| out(j.dac.output(applied(k))))
+            .collect()
     };
     let centred = |v: &[f64]| -> Vec<f64> {
         (0..v.len())
-            .map(|k| if k == 0 { v[0] } else { 0.5 * (v[k - 1] + v[k]) })
+            .map(|k| {
+                if k == 0 {
+                    v[0]
+                } else {
+                    0.5 * (v[k - 1] + v[k])
+                }
+            })
             .collect()
     };
     match &j.actuator {
@@ -305,26 +316,67 @@ fn torque_parts(scenario: &Scenario, log: &RunLog, i: usize) -> (Vec<f64>, f64, 
     }
 }
 
-/// Fits the base parameters to `logs` of `scenario`'s robot and rig.
-///
-/// # Errors
-/// [`IdentifyError::Param`] (`--cutoff-hz`) for a cut-off the logs' sampling cannot carry,
-/// [`IdentifyError::Fit`] when the logs leave fewer rows than base parameters.
-pub fn fit_inertial(
+/// The filtered signals of one log: per joint the angle, velocity, acceleration [rad, /s,
+/// /s²] and the aligned, filtered torque [N m].
+struct Filtered {
+    q: Vec<Vec<f64>>,
+    qd: Vec<Vec<f64>>,
+    qdd: Vec<Vec<f64>>,
+    tau: Vec<Vec<f64>>,
+}
+
+fn filtered(
     scenario: &Scenario,
-    logs: &[RunLog],
-    settings: &InertialSettings,
-) -> Result<InertialFit, IdentifyError> {
-    let robot = &scenario.robot;
-    let rig = &scenario.rig;
+    log: &RunLog,
+    filter: &Butterworth,
+    sources: &mut [TorqueSource],
+) -> Filtered {
+    let n = scenario.rig.dof();
+    let dt = log.period();
+    let mut out = Filtered {
+        q: Vec::with_capacity(n),
+        qd: Vec::with_capacity(n),
+        qdd: Vec::with_capacity(n),
+        tau: Vec::with_capacity(n),
+    };
+    for i in 0..n {
+        let q_true: Vec<f64> = log.q_meas[i]
+            .iter()
+            .map(|&m| unmeasure(&scenario.rig.joints[i], m))
+            .collect();
+        let f = filtfilt(filter, &q_true);
+        let (d1, d2) = derivatives(&f, dt);
+        let (part, k_w, source) = torque_parts(scenario, log, i);
+        sources[i] = source;
+        let part = filtfilt(filter, &part);
+        out.tau
+            .push(part.iter().zip(&d1).map(|(a, v)| a - k_w * v).collect());
+        out.q.push(f);
+        out.qd.push(d1);
+        out.qdd.push(d2);
+    }
+    out
+}
+
+/// The stacked rows of the base regressor: row-major values, torques and each row's joint.
+#[derive(Default)]
+struct Rows {
+    w: Vec<f64>,
+    tau: Vec<f64>,
+    joint: Vec<usize>,
+    edge: usize,
+    decimation: usize,
+}
+
+/// The base parameters of the identification regressor, from random states (a property of
+/// the model, not of the data, so the names do not change with the experiment).
+fn base_parameters(scenario: &Scenario, cols: &Columns) -> BaseParameters {
+    let (robot, rig) = (&scenario.robot, &scenario.rig);
     let n = robot.dof();
-    let cols = Columns::new(robot, rig);
     let p = cols.len();
     let mut data = robot.make_data();
     let mut y = DMatrix::zeros(n, robot.inertial_param_count());
     let mut w = DMatrix::zeros(n, p);
-
-    // Base parameters from random states: a property of the model, not of the data.
     let samples = 2 * p / n.max(1) + 20;
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut stack = DMatrix::zeros(n * samples, p);
@@ -338,61 +390,45 @@ pub fn fit_inertial(
         cols.rows(robot, &mut data, rig, &q, &qd, &qdd, &mut y, &mut w);
         stack.view_mut((s * n, 0), (n, p)).copy_from(&w);
     }
-    let base = BaseParameters::from_stack(&stack, cols.names.clone());
-    let r = base.len();
+    BaseParameters::from_stack(&stack, cols.names.clone())
+}
 
-    // The data rows.
-    let mut rows_w: Vec<f64> = Vec::new(); // row-major, r per row
-    let mut rows_tau: Vec<f64> = Vec::new();
-    let mut rows_joint: Vec<usize> = Vec::new();
-    let mut sources = vec![TorqueSource::TorqueDrive; n];
-    let mut wb = DMatrix::zeros(n, r);
-    let (mut decimation, mut edge) = (1, 0);
+/// The data rows of every log.
+fn data_rows(
+    scenario: &Scenario,
+    logs: &[RunLog],
+    settings: &InertialSettings,
+    cols: &Columns,
+    base: &BaseParameters,
+    sources: &mut [TorqueSource],
+) -> Result<Rows, IdentifyError> {
+    let (robot, rig) = (&scenario.robot, &scenario.rig);
+    let n = robot.dof();
+    let mut data = robot.make_data();
+    let mut y = DMatrix::zeros(n, robot.inertial_param_count());
+    let mut w = DMatrix::zeros(n, cols.len());
+    let mut wb = DMatrix::zeros(n, base.len());
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut rows = Rows::default();
     for log in logs {
         let rate = 1.0 / log.period();
-        let filter = Butterworth::low_pass(settings.order, settings.cutoff_hz, rate).map_err(
-            |e| IdentifyError::Param {
-                key: "--cutoff-hz".into(),
-                message: format!("{}: {}", log.origin, e.rule),
-            },
-        )?;
-        let dt = log.period();
-        let mut qf = Vec::with_capacity(n);
-        let mut qdf = Vec::with_capacity(n);
-        let mut qddf = Vec::with_capacity(n);
-        let mut tau = Vec::with_capacity(n);
-        for i in 0..n {
-            let q_true: Vec<f64> = log.q_meas[i]
-                .iter()
-                .map(|&m| unmeasure(&rig.joints[i], m))
-                .collect();
-            let f = filtfilt(&filter, &q_true);
-            let (d1, d2) = derivatives(&f, dt);
-            let (part, k_w, source) = torque_parts(scenario, log, i);
-            sources[i] = source;
-            let part = filtfilt(&filter, &part);
-            tau.push(
-                part.iter()
-                    .zip(&d1)
-                    .map(|(a, v)| a - k_w * v)
-                    .collect::<Vec<f64>>(),
-            );
-            qf.push(f);
-            qdf.push(d1);
-            qddf.push(d2);
-        }
-        edge = ((3.0 * rate / settings.cutoff_hz).ceil() as usize).max(1);
-        decimation = ((rate / (5.0 * settings.cutoff_hz)).floor() as usize).max(1);
+        let filter =
+            Butterworth::low_pass(settings.order, settings.cutoff_hz, rate).map_err(|e| {
+                IdentifyError::Param {
+                    key: "--cutoff-hz".into(),
+                    message: format!("{}: {}", log.origin, e.rule),
+                }
+            })?;
+        let f = filtered(scenario, log, &filter, sources);
+        rows.edge = ((3.0 * rate / settings.cutoff_hz).ceil() as usize).max(1);
+        rows.decimation = ((rate / (5.0 * settings.cutoff_hz)).floor() as usize).max(1);
         let len = log.len();
-        if len <= 2 * edge {
-            continue;
-        }
-        let mut k = edge;
-        while k < len - edge {
+        let mut k = rows.edge;
+        while k + rows.edge < len {
             for i in 0..n {
-                q[i] = qf[i][k];
-                qd[i] = qdf[i][k];
-                qdd[i] = qddf[i][k];
+                q[i] = f.q[i][k];
+                qd[i] = f.qd[i][k];
+                qdd[i] = f.qdd[i][k];
             }
             cols.rows(robot, &mut data, rig, &q, &qd, &qdd, &mut y, &mut w);
             base.select(&w, &mut wb);
@@ -400,25 +436,68 @@ pub fn fit_inertial(
                 if qd[i].abs() < LOW_SPEED * rig.joints[i].friction.zero_velocity {
                     continue;
                 }
-                rows_w.extend(wb.row(i).iter());
-                rows_tau.push(tau[i][k]);
-                rows_joint.push(i);
+                rows.w.extend(wb.row(i).iter());
+                rows.tau.push(f.tau[i][k]);
+                rows.joint.push(i);
             }
-            k += decimation;
+            k += rows.decimation;
         }
     }
-    let m = rows_tau.len();
+    Ok(rows)
+}
+
+/// Least squares by SVD.
+fn solve(a: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    a.clone()
+        .svd(true, true)
+        .solve(b, 1e-14)
+        .expect("the SVD was computed with both factors")
+}
+
+/// Residual standard deviation per joint of `res` (one entry per row of `joint`).
+fn per_joint_std(res: &DVector<f64>, joint: &[usize], n: usize) -> Vec<f64> {
+    let mut sum = vec![0.0; n];
+    let mut count = vec![0usize; n];
+    for (row, &i) in joint.iter().enumerate() {
+        sum[i] += res[row] * res[row];
+        count[i] += 1;
+    }
+    sum.iter()
+        .zip(&count)
+        .map(|(s, &c)| (s / c.max(1) as f64).sqrt())
+        .collect()
+}
+
+/// Fits the base parameters to `logs` of `scenario`'s robot and rig.
+///
+/// # Errors
+/// [`IdentifyError::Param`] (`--cutoff-hz`) for a cut-off the logs' sampling cannot carry,
+/// [`IdentifyError::Fit`] when the logs leave fewer rows than base parameters.
+pub fn fit_inertial(
+    scenario: &Scenario,
+    logs: &[RunLog],
+    settings: &InertialSettings,
+) -> Result<InertialFit, IdentifyError> {
+    let (robot, rig) = (&scenario.robot, &scenario.rig);
+    let n = robot.dof();
+    let cols = Columns::new(robot, rig);
+    let base = base_parameters(scenario, &cols);
+    let r = base.len();
+    let mut sources = vec![TorqueSource::TorqueDrive; n];
+    let rows = data_rows(scenario, logs, settings, &cols, &base, &mut sources)?;
+    let m = rows.tau.len();
     if m <= r {
         return Err(IdentifyError::Fit {
             message: format!(
-                "the logs leave {m} rows after dropping {edge} samples at each end and \
-                 decimating by {decimation}; {r} base parameters need more (longer logs, or a \
-                 higher --cutoff-hz)"
+                "the logs leave {m} rows after dropping {} samples at each end, decimating by \
+                 {} and leaving out the slow samples; {r} base parameters need more (longer \
+                 logs, faster motion, or a higher --cutoff-hz)",
+                rows.edge, rows.decimation
             ),
         });
     }
-    let a = DMatrix::from_row_slice(m, r, &rows_w);
-    let b = nalgebra::DVector::from_vec(rows_tau);
+    let a = DMatrix::from_row_slice(m, r, &rows.w);
+    let b = DVector::from_vec(rows.tau);
     let condition = {
         let sv = a.clone().svd(false, false).singular_values;
         let (hi, lo) = (sv.max(), sv.min());
@@ -426,42 +505,20 @@ pub fn fit_inertial(
     };
 
     // Ordinary least squares, then weighted by each joint's residual standard deviation.
-    let solve = |a: &DMatrix<f64>, b: &nalgebra::DVector<f64>| {
-        a.clone()
-            .svd(true, true)
-            .solve(b, 1e-14)
-            .expect("the SVD was computed with both factors")
-    };
     let beta0 = solve(&a, &b);
-    let res0 = &b - &a * &beta0;
-    let mut sigma = vec![0.0; n];
-    let mut counts = vec![0usize; n];
-    for (row, &i) in rows_joint.iter().enumerate() {
-        sigma[i] += res0[row] * res0[row];
-        counts[i] += 1;
-    }
-    for i in 0..n {
-        sigma[i] = (sigma[i] / counts[i].max(1) as f64).sqrt();
-        if !(sigma[i] > 0.0) {
-            sigma[i] = 1.0;
-        }
-    }
+    let sigma: Vec<f64> = per_joint_std(&(&b - &a * &beta0), &rows.joint, n)
+        .into_iter()
+        .map(|s| if s > 0.0 { s } else { 1.0 })
+        .collect();
     let mut aw = a.clone();
     let mut bw = b.clone();
-    for (row, &i) in rows_joint.iter().enumerate() {
+    for (row, &i) in rows.joint.iter().enumerate() {
         aw.row_mut(row).unscale_mut(sigma[i]);
         bw[row] /= sigma[i];
     }
     let beta = solve(&aw, &bw);
     let res_w: Vec<f64> = (&bw - &aw * &beta).iter().copied().collect();
-    let res = &b - &a * &beta;
-    let mut residual_std = vec![0.0; n];
-    for (row, &i) in rows_joint.iter().enumerate() {
-        residual_std[i] += res[row] * res[row];
-    }
-    for i in 0..n {
-        residual_std[i] = (residual_std[i] / counts[i].max(1) as f64).sqrt();
-    }
+    let residual_std = per_joint_std(&(&b - &a * &beta), &rows.joint, n);
 
     let names = base.names();
     let mut nominal = base.values(&cols.nominal(robot, rig));
@@ -500,8 +557,8 @@ pub fn fit_inertial(
             .collect(),
         torque_source: sources,
         rows: m,
-        decimation,
-        edge,
+        decimation: rows.decimation,
+        edge: rows.edge,
         cutoff_hz: settings.cutoff_hz,
         residual_std,
         condition,

@@ -373,8 +373,7 @@ impl RunLog {
 /// Finds the columns of the fuzzytrack or the plain format in `header`.
 fn layout(header: &[String], file: &str, dof: usize) -> Result<Layout, LogError> {
     let find = |name: &str| header.iter().position(|h| h == name);
-    let find_prefix =
-        |prefix: &str| header.iter().position(|h| h.starts_with(prefix));
+    let find_prefix = |prefix: &str| header.iter().position(|h| h.starts_with(prefix));
     let missing = |column: String, format: &str| LogError::MissingColumn {
         file: file.to_owned(),
         column,
@@ -394,7 +393,10 @@ fn layout(header: &[String], file: &str, dof: usize) -> Result<Layout, LogError>
         let mut q_true = Vec::new();
         for i in 1..=dof {
             let name = format!("q_meas_{i}_rad");
-            q.push((find(&name).ok_or_else(|| missing(name, "a fuzzytrack log"))?, 1.0));
+            q.push((
+                find(&name).ok_or_else(|| missing(name, "a fuzzytrack log"))?,
+                1.0,
+            ));
             let prefix = format!("command_{i}_");
             command.push(
                 find_prefix(&prefix)
@@ -437,7 +439,8 @@ fn layout(header: &[String], file: &str, dof: usize) -> Result<Layout, LogError>
             .or_else(|| find(&format!("q{i}_deg")).map(|c| (c, 1f64.to_radians())))
             .ok_or_else(|| missing(format!("q{i}"), "a plain log"))?;
         q.push(angle);
-        command.push(find(&format!("u{i}")).ok_or_else(|| missing(format!("u{i}"), "a plain log"))?);
+        command
+            .push(find(&format!("u{i}")).ok_or_else(|| missing(format!("u{i}"), "a plain log"))?);
         if let Some(c) = find(&format!("i{i}")) {
             current.push(c);
         }

@@ -48,6 +48,9 @@ pub struct FitSettings {
     pub ftol: f64,
     /// Relative change of the scaled parameters below which the fit has converged.
     pub xtol: f64,
+    /// Bound of the first step, relative to the scaled parameters (MINPACK's `factor`):
+    /// small, so that the first steps do not leap into a rule's wall.
+    pub stepbound: f64,
 }
 
 impl Default for FitSettings {
@@ -57,6 +60,7 @@ impl Default for FitSettings {
             step: 1e-6,
             ftol: 1e-10,
             xtol: 1e-9,
+            stepbound: 0.5,
         }
     }
 }
@@ -103,6 +107,9 @@ struct Problem<'a> {
     cache: RefCell<Option<(Vec<f64>, Vec<f64>)>>,
     simulations: Cell<usize>,
     jacobians: Cell<usize>,
+    /// Per parameter, whether the last Jacobian had to step backwards (the forward step broke
+    /// a rule or diverged): the estimate sits against a limit.
+    backward: RefCell<Vec<bool>>,
 }
 
 impl Problem<'_> {
@@ -154,6 +161,7 @@ impl Problem<'_> {
             })
             .collect();
         let tries: usize = columns.iter().map(|c| c.0).sum();
+        *self.backward.borrow_mut() = columns.iter().map(|c| c.0 > 1).collect();
         self.simulations
             .set(self.simulations.get() + tries * self.logs.len());
         let mut j = DMatrix::zeros(self.m, p);
@@ -183,7 +191,11 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
 
     fn jacobian(&self) -> Option<LmMatrix> {
         let j = self.jacobian_at(self.x.as_slice())?;
-        Some(LmMatrix::from_column_slice(j.nrows(), j.ncols(), j.as_slice()))
+        Some(LmMatrix::from_column_slice(
+            j.nrows(),
+            j.ncols(),
+            j.as_slice(),
+        ))
     }
 }
 
@@ -222,37 +234,47 @@ pub fn fit(
             message: f.to_string(),
         })?;
     let x0: Vec<f64> = start.iter().zip(&scale).map(|(a, c)| a / c).collect();
-    let problem = Problem {
-        twin,
-        logs,
-        scale: scale.clone(),
-        step: settings.step,
-        m,
-        x: LmVector::from_vec(x0.clone()),
-        cache: RefCell::new(Some((x0, r_start.clone()))),
-        simulations: Cell::new(logs.len()),
-        jacobians: Cell::new(0),
-    };
-    let lm = LevenbergMarquardt::new()
-        .with_ftol(settings.ftol)
-        .with_xtol(settings.xtol)
-        .with_gtol(0.0)
-        .with_patience(settings.patience);
-    let (problem, report) = lm.minimize(problem);
-    let (termination, converged) = termination(&report.termination);
-    if matches!(report.termination, TerminationReason::User("jacobian")) {
-        return Err(IdentifyError::Fit {
-            message: "the twin cannot be simulated on either side of a point the fit reached; \
-                      check the rules the parameters must meet"
-                .into(),
-        });
+    let mut simulations = logs.len();
+    let mut jacobians = 0;
+    let mut best: Option<Attempt> = None;
+    // A fit that ends against a rule's wall (an invalid or diverging neighbour) has not found a
+    // minimum: try again from the start with a more cautious first step.
+    for k in 0..3 {
+        let stepbound = settings.stepbound / 10f64.powi(k);
+        let a = attempt(twin, logs, settings, stepbound, &scale, &x0, &r_start, m)?;
+        simulations += a.simulations;
+        jacobians += a.jacobians;
+        let done = a.against.is_empty();
+        // Prefer an attempt that ends at a minimum, then the smaller sum of squares.
+        let better = best
+            .as_ref()
+            .is_none_or(|b| (!done, a.ssr) < (!b.against.is_empty(), b.ssr));
+        if better {
+            best = Some(a);
+        }
+        if done {
+            break;
+        }
     }
-    let x: Vec<f64> = problem.x.iter().copied().collect();
-    let estimate = problem.theta(&x);
-    let r = problem.residuals_at(&x);
-    let jx = problem.jacobian_at(&x).ok_or_else(|| IdentifyError::Fit {
-        message: "the Jacobian at the estimate cannot be computed".into(),
-    })?;
+    let Attempt {
+        x,
+        r,
+        jx,
+        against,
+        mut termination,
+        mut converged,
+        ..
+    } = best.expect("at least one attempt");
+    let estimate: Vec<f64> = x.iter().zip(&scale).map(|(a, c)| a * c).collect();
+    if !against.is_empty() {
+        converged = false;
+        termination = format!(
+            "stopped against a limit: a small increase of {} breaks a scenario rule or makes \
+             the run diverge (a rule boundary, not a minimum: start elsewhere, or also free \
+             the parameter the rule ties it to)",
+            against.join(", ")
+        );
+    }
     // Back to physical units: ∂r/∂θ_k = (∂r/∂x_k) / c_k.
     let mut j = jx;
     for (k, c) in scale.iter().enumerate() {
@@ -268,11 +290,89 @@ pub fn fit(
         uncertainty,
         start_rms: rms_table(&r_start, logs),
         fit_rms: rms_table(&r, logs),
-        jacobians: problem.jacobians.get(),
-        simulations: problem.simulations.get(),
+        jacobians,
+        simulations,
         termination,
         converged,
         seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// One run of Levenberg-Marquardt from `x0`.
+struct Attempt {
+    x: Vec<f64>,
+    r: Vec<f64>,
+    ssr: f64,
+    jx: DMatrix<f64>,
+    against: Vec<String>,
+    termination: String,
+    converged: bool,
+    simulations: usize,
+    jacobians: usize,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn attempt(
+    twin: &Twin,
+    logs: &[RunLog],
+    settings: &FitSettings,
+    stepbound: f64,
+    scale: &[f64],
+    x0: &[f64],
+    r_start: &[f64],
+    m: usize,
+) -> Result<Attempt, IdentifyError> {
+    let p = x0.len();
+    let problem = Problem {
+        twin,
+        logs,
+        scale: scale.to_vec(),
+        step: settings.step,
+        m,
+        x: LmVector::from_vec(x0.to_vec()),
+        cache: RefCell::new(Some((x0.to_vec(), r_start.to_vec()))),
+        simulations: Cell::new(0),
+        jacobians: Cell::new(0),
+        backward: RefCell::new(vec![false; p]),
+    };
+    let lm = LevenbergMarquardt::new()
+        .with_stepbound(stepbound)
+        .with_ftol(settings.ftol)
+        .with_xtol(settings.xtol)
+        .with_gtol(0.0)
+        .with_patience(settings.patience);
+    let (problem, report) = lm.minimize(problem);
+    let (termination, converged) = termination(&report.termination);
+    if matches!(report.termination, TerminationReason::User("jacobian")) {
+        return Err(IdentifyError::Fit {
+            message: "the twin cannot be simulated on either side of a point the fit reached; \
+                      check the rules the parameters must meet"
+                .into(),
+        });
+    }
+    let x: Vec<f64> = problem.x.iter().copied().collect();
+    let r = problem.residuals_at(&x);
+    let jx = problem.jacobian_at(&x).ok_or_else(|| IdentifyError::Fit {
+        message: "the Jacobian at the estimate cannot be computed".into(),
+    })?;
+    let against = problem
+        .backward
+        .borrow()
+        .iter()
+        .zip(twin.params())
+        .filter(|(b, _)| **b)
+        .map(|(_, q)| q.key.clone())
+        .collect();
+    Ok(Attempt {
+        ssr: r.iter().map(|v| v * v).sum(),
+        x,
+        r,
+        jx,
+        against,
+        termination,
+        converged,
+        simulations: problem.simulations.get(),
+        jacobians: problem.jacobians.get(),
     })
 }
 

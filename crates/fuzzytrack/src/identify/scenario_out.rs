@@ -230,9 +230,12 @@ fn set(
     match rest {
         [] => {
             let old_comment = match t.get(key) {
-                Some(Item::Value(v)) => {
-                    v.decor().suffix().and_then(|s| s.as_str()).unwrap_or("").to_owned()
-                }
+                Some(Item::Value(v)) => v
+                    .decor()
+                    .suffix()
+                    .and_then(|s| s.as_str())
+                    .unwrap_or("")
+                    .to_owned(),
                 Some(_) => return Err(format!("{key} is a table, not a number")),
                 None if create => String::new(),
                 None => return Err(format!("{key} is missing")),

@@ -60,11 +60,19 @@ impl Unidentifiable {
             [(_, first, _), rest @ ..] => {
                 let ratios: Vec<String> = rest
                     .iter()
-                    .map(|(_, n, c)| format!("Δ{n} = {} Δ{first}", crate::model::base_params::significant(*c, 4)))
+                    .map(|(_, n, c)| {
+                        format!(
+                            "Δ{n} = {} Δ{first}",
+                            crate::model::base_params::significant(*c, 4)
+                        )
+                    })
                     .collect();
                 format!(
                     "{first} and {} trade off: moving them together with {} leaves the fit unchanged",
-                    rest.iter().map(|(_, n, _)| n.as_str()).collect::<Vec<_>>().join(", "),
+                    rest.iter()
+                        .map(|(_, n, _)| n.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", "),
                     ratios.join(", ")
                 )
             }
@@ -123,7 +131,11 @@ pub fn uncertainty(
         let sigma = sv[rank];
         let v: DVector<f64> = v_t.row(i).transpose();
         let ratio = if largest > 0.0 { sigma / largest } else { 0.0 };
-        let rel_std = if sigma > 0.0 { s / sigma } else { f64::INFINITY };
+        let rel_std = if sigma > 0.0 {
+            s / sigma
+        } else {
+            f64::INFINITY
+        };
         if ratio <= RANK_TOL || rel_std >= 1.0 {
             let vmax = v.amax();
             let mut members: Vec<(usize, f64)> = (0..p)
@@ -194,7 +206,9 @@ mod tests {
         // y = a + b x at x = 0..9 with residuals of known size: var(b) = s² / Σ(x - x̄)².
         let x: Vec<f64> = (0..10).map(f64::from).collect();
         let j = DMatrix::from_fn(10, 2, |r, c| if c == 0 { 1.0 } else { x[r] });
-        let res: Vec<f64> = (0..10).map(|k| if k % 2 == 0 { 0.1 } else { -0.1 }).collect();
+        let res: Vec<f64> = (0..10)
+            .map(|k| if k % 2 == 0 { 0.1 } else { -0.1 })
+            .collect();
         let u = uncertainty(&j, &res, &[1.0, 1.0], &names(2));
         let s2 = 0.1f64 * 0.1 * 10.0 / 8.0;
         let sxx: f64 = x.iter().map(|v| (v - 4.5).powi(2)).sum();
@@ -223,11 +237,20 @@ mod tests {
         assert_eq!(u.std[1], None);
         assert_eq!(u.std[2], None);
         assert!(u.std[3].is_some());
-        let text: Vec<String> = u.unidentifiable.iter().map(Unidentifiable::describe).collect();
-        assert!(text.iter().any(|t| t == "p2 has no effect on the logged angles"), "{text:?}");
+        let text: Vec<String> = u
+            .unidentifiable
+            .iter()
+            .map(Unidentifiable::describe)
+            .collect();
+        assert!(
+            text.iter()
+                .any(|t| t == "p2 has no effect on the logged angles"),
+            "{text:?}"
+        );
         // Along the null direction Δp0 = -2 Δp1.
         assert!(
-            text.iter().any(|t| t.contains("Δp0 = -2 Δp1") || t.contains("Δp1 = -0.5 Δp0")),
+            text.iter()
+                .any(|t| t.contains("Δp0 = -2 Δp1") || t.contains("Δp1 = -0.5 Δp0")),
             "{text:?}"
         );
     }

@@ -379,7 +379,10 @@ pub fn unmeasure(joint: &JointRigParams, q_meas: f64) -> f64 {
 /// Sensor noise off and ADC quantisation off on every potentiometer channel.
 fn quiet_sensors(table: &mut Table, dof: usize) {
     for i in 0..dof {
-        for (key, v) in [("noise_rms_volts", Value::Float(0.0)), ("adc_bits", Value::Integer(0))] {
+        for (key, v) in [
+            ("noise_rms_volts", Value::Float(0.0)),
+            ("adc_bits", Value::Integer(0)),
+        ] {
             let path = vec![
                 Step::Key("rig".into()),
                 Step::Key("joint".into()),

@@ -11,8 +11,14 @@ use fuzzytrack::scenario::Scenario;
 /// `duration` seconds, sensor noise seed `seed`.
 pub fn exciting_paper(duration: f64, seed: u64) -> Scenario {
     let text = fuzzytrack::scenario::PAPER
-        .replace("duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s", &format!("duration = {duration:?}"))
-        .replace("seed = 1                    # seed", &format!("seed = {seed}  # seed"));
+        .replace(
+            "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",
+            &format!("duration = {duration:?}"),
+        )
+        .replace(
+            "seed = 1                    # seed",
+            &format!("seed = {seed}  # seed"),
+        );
     let start = text.find("[trajectory.all]").unwrap();
     let end = text.find("[initial]").unwrap();
     let traj = "[[trajectory.joint]]\nkind = \"sinusoid\"\noffset_deg = 10.0\namplitude_deg = 25.0\nfrequency_hz = 0.13\n\n[[trajectory.joint]]\nkind = \"sinusoid\"\noffset_deg = -10.0\namplitude_deg = 30.0\nfrequency_hz = 0.21\nphase_deg = 40.0\n\n";

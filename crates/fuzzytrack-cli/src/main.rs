@@ -8,9 +8,11 @@ mod budget;
 mod commands;
 mod figure;
 mod float_text;
+mod identify_report;
 mod output;
 mod plot;
 mod plot_fis;
+mod plot_identify;
 mod plot_study;
 mod plot_tune;
 mod report;
@@ -69,6 +71,9 @@ enum Command {
     /// Tune the controllers' gains with an equal budget (nominal or over a study's trials),
     /// then compare them and validate them on fresh trials.
     Tune(commands::tune::TuneArgs),
+    /// Identify the twin's parameters from logged runs (output error, base inertial
+    /// parameters), validate on held-out logs, write the identified scenario.
+    Identify(Box<commands::identify::IdentifyArgs>),
     /// Combine the shard folders of a study (`sweep --shard K/N`) into one.
     Merge(commands::merge::MergeArgs),
     /// Show, list or check scenarios.
@@ -188,6 +193,7 @@ fn main() -> ExitCode {
         },
         Command::Sweep(a) => commands::sweep::run(&a),
         Command::Control(a) => commands::control::run(&a),
+        Command::Identify(a) => commands::identify::run(&a),
         Command::Merge(a) => commands::merge::run(&a),
         Command::Tune(a) => commands::tune::run(&a),
         Command::Scenario(ScenarioCommand::Show { name }) => commands::scenario::show(name),

@@ -27,7 +27,7 @@ use crate::figure::{
 use crate::report::RunResult;
 use fuzzytrack::sim::Channel;
 
-type TimeChart<'a, 'b> =
+pub(crate) type TimeChart<'a, 'b> =
     ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// At most `2 * buckets` points tracing the min-max envelope of `(x, y)`.
@@ -58,7 +58,7 @@ fn envelope(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
-fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
+pub(crate) fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
         for &v in s {
@@ -76,7 +76,7 @@ fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
 }
 
 /// A time chart on `area` with a caption and axis names.
-fn time_chart<'a, 'b>(
+pub(crate) fn time_chart<'a, 'b>(
     area: &'a Area<'b>,
     caption: &str,
     t_end: f64,
@@ -129,7 +129,7 @@ fn window_entry(start: f64) -> (Mark, String) {
 
 /// A time series as a 2-pixel line of colour `c`, thinned to the min-max envelope of 1500
 /// columns.
-fn draw_line(chart: &mut TimeChart<'_, '_>, t: &[f64], y: &[f64], c: RGBColor) -> Result<()> {
+pub(crate) fn draw_line(chart: &mut TimeChart<'_, '_>, t: &[f64], y: &[f64], c: RGBColor) -> Result<()> {
     chart
         .draw_series(LineSeries::new(envelope(t, y, 1500), c.stroke_width(2)))
         .map_err(err)?;
@@ -137,7 +137,7 @@ fn draw_line(chart: &mut TimeChart<'_, '_>, t: &[f64], y: &[f64], c: RGBColor) -
 }
 
 /// The panel letter of panel `i`: `(a)`, `(b)`, ...
-fn letter(i: usize) -> char {
+pub(crate) fn letter(i: usize) -> char {
     char::from(b'a' + (i % 26) as u8)
 }
 

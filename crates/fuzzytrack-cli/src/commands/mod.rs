@@ -3,6 +3,7 @@
 pub mod compare;
 pub mod control;
 pub mod fis;
+pub mod identify;
 pub mod merge;
 pub mod robot;
 pub mod run;

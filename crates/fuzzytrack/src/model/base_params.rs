@@ -207,8 +207,9 @@ impl BaseParameters {
     }
 }
 
-/// `x` with `digits` significant digits, without trailing zeros (`0.023716`, `1`, `2.5e-7`).
-pub(crate) fn significant(x: f64, digits: usize) -> String {
+/// `x` with `digits` significant digits, without trailing zeros (`0.023716`, `1`, `2.5e-7`):
+/// the numbers of the reports and of the comments written into scenarios.
+pub fn significant(x: f64, digits: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return format!("{x}");
     }

@@ -592,14 +592,10 @@ fn correlations(s: &mut String, params: &[ParamRow], u: &UncertaintyInfo) {
         rule.push_str("---:|");
     }
     let _ = writeln!(s, "{head}\n{rule}");
-    for a in 0..p {
-        let _ = write!(s, "| {} `{}` |", a + 1, params[a].key);
-        for b in 0..p {
-            let _ = write!(
-                s,
-                " {} |",
-                u.correlation[a][b].map_or("-".into(), |c| format!("{c:.2}"))
-            );
+    for (a, (param, row)) in params.iter().zip(&u.correlation).enumerate() {
+        let _ = write!(s, "| {} `{}` |", a + 1, param.key);
+        for c in row {
+            let _ = write!(s, " {} |", c.map_or("-".into(), |c| format!("{c:.2}")));
         }
         let _ = writeln!(s);
     }

@@ -108,7 +108,7 @@ fn identify_error(e: IdentifyError) -> CliError {
 fn read_logs(paths: &[PathBuf], dof: usize) -> Result<Vec<RunLog>, CliError> {
     paths
         .iter()
-        .map(|p| RunLog::read(p, dof).map_err(|e| bad(e)))
+        .map(|p| RunLog::read(p, dof).map_err(bad))
         .collect()
 }
 

@@ -71,6 +71,9 @@ enum Command {
     /// Tune the controllers' gains with an equal budget (nominal or over a study's trials),
     /// then compare them and validate them on fresh trials.
     Tune(commands::tune::TuneArgs),
+    /// An exciting trajectory for identification (a Fourier series per joint, optimised for
+    /// the regressor's condition number within the rig's limits), as a runnable scenario.
+    Excite(Box<commands::excite::ExciteArgs>),
     /// Identify the twin's parameters from logged runs (output error, base inertial
     /// parameters), validate on held-out logs, write the identified scenario.
     Identify(Box<commands::identify::IdentifyArgs>),
@@ -193,6 +196,7 @@ fn main() -> ExitCode {
         },
         Command::Sweep(a) => commands::sweep::run(&a),
         Command::Control(a) => commands::control::run(&a),
+        Command::Excite(a) => commands::excite::run(&a),
         Command::Identify(a) => commands::identify::run(&a),
         Command::Merge(a) => commands::merge::run(&a),
         Command::Tune(a) => commands::tune::run(&a),

@@ -129,7 +129,12 @@ fn window_entry(start: f64) -> (Mark, String) {
 
 /// A time series as a 2-pixel line of colour `c`, thinned to the min-max envelope of 1500
 /// columns.
-pub(crate) fn draw_line(chart: &mut TimeChart<'_, '_>, t: &[f64], y: &[f64], c: RGBColor) -> Result<()> {
+pub(crate) fn draw_line(
+    chart: &mut TimeChart<'_, '_>,
+    t: &[f64],
+    y: &[f64],
+    c: RGBColor,
+) -> Result<()> {
     chart
         .draw_series(LineSeries::new(envelope(t, y, 1500), c.stroke_width(2)))
         .map_err(err)?;

@@ -335,3 +335,51 @@ fn bad_keys_and_options_exit_2_by_name() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn excite_writes_a_runnable_scenario_and_replaces_only_its_own_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("excite.toml");
+    let excite = |extra: &[&str]| {
+        bin()
+            .args([
+                "excite",
+                "paper",
+                "--budget",
+                "400",
+                "--periods",
+                "1",
+                "--out",
+            ])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = excite(&[]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("# Exciting trajectory by fuzzytrack excite"));
+    assert!(text.contains("kind = \"fourier\""), "{text}");
+    let run = bin()
+        .args(["run", "-c", "PD", "--no-files"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", stderr(&run));
+    // Not replaced without --force; replaced with it.
+    let o = excite(&[]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("already exists"), "{}", stderr(&o));
+    assert!(excite(&["--force"]).status.success());
+    // A file fuzzytrack excite did not write is never replaced.
+    std::fs::write(&out, "# my notes\n").unwrap();
+    let o = excite(&["--force"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("not written by fuzzytrack excite"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "# my notes\n");
+}

@@ -58,6 +58,10 @@ pub struct IdentifyArgs {
     /// Held-out logs: simulated with the identified values, not fitted.
     #[arg(long, value_name = "LOG", num_args = 1..)]
     pub validate: Vec<PathBuf>,
+    /// The scenario of the held-out logs, when not --scenario's (another start, another
+    /// period): the identified values are applied to it for the validation runs.
+    #[arg(long, value_name = "SCENARIO", requires = "validate")]
+    pub validate_scenario: Option<String>,
     /// Write the identified values into this scenario (file or built-in name) instead of
     /// --scenario's, e.g. the experiment to run with the identified rig.
     #[arg(long, value_name = "SCENARIO")]
@@ -164,6 +168,23 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
         InitialArg::Log => InitialMode::Log,
     };
     let twin = Twin::new(&scenario, base.as_deref(), &specs, initial).map_err(identify_error)?;
+    let val_twin = match &a.validate_scenario {
+        Some(name) => {
+            let (s, b) = super::sweep::load(name)?;
+            if s.rig.dof() != dof {
+                return Err(bad(format!(
+                    "--validate-scenario {}: has {} joints, the scenario of the logs {dof}",
+                    s.origin,
+                    s.rig.dof()
+                )));
+            }
+            Some(
+                Twin::new(&s, b.as_deref(), &specs, initial)
+                    .map_err(|e| bad(format!("--validate-scenario {}: {e}", s.origin)))?,
+            )
+        }
+        None => None,
+    };
     let out = OutputDir::create(&a.out, a.force)?;
 
     let settings = FitSettings {
@@ -194,13 +215,19 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
 
     // Every log simulated at the start values and at the estimate.
     let mut runs = Vec::new();
-    for (kind, logs, paths) in [
-        ("fit", &fit_logs, &a.logs),
-        ("validation", &val_logs, &a.validate),
+    for (kind, logs, paths, sim_twin) in [
+        ("fit", &fit_logs, &a.logs, &twin),
+        (
+            "validation",
+            &val_logs,
+            &a.validate,
+            val_twin.as_ref().unwrap_or(&twin),
+        ),
     ] {
         for (k, (log, path)) in logs.iter().zip(paths).enumerate() {
             let simulate = |x: &[f64]| {
-                twin.simulate(x, log)
+                sim_twin
+                    .simulate(x, log)
                     .map_err(|f| format!("{}: {f}", path.display()))
             };
             let at_start = simulate(&twin.start());

@@ -2,6 +2,7 @@
 
 pub mod compare;
 pub mod control;
+pub mod excite;
 pub mod fis;
 pub mod identify;
 pub mod merge;

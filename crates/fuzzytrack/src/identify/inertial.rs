@@ -124,6 +124,7 @@ pub struct InertialFit {
 
 /// Names and columns of the identification regressor: the model's inertial parameters, then
 /// per joint the rig's armature (DC-motor joints only), viscous and Coulomb friction.
+#[derive(Debug, Clone)]
 struct Columns {
     names: Vec<String>,
     model: usize,
@@ -444,6 +445,98 @@ fn data_rows(
         }
     }
     Ok(rows)
+}
+
+/// The identification regressor of a scenario's arm and rig, reduced to its base
+/// parameters: what an exciting trajectory is optimised for (see [`super::excite`]).
+#[derive(Debug, Clone)]
+pub struct IdentificationRegressor {
+    robot: Robot,
+    rig: RigParams,
+    cols: Columns,
+    base: BaseParameters,
+    nominal: DVector<f64>,
+}
+
+/// Buffers of [`IdentificationRegressor::rows`].
+#[derive(Debug, Clone)]
+pub struct RegressorWorkspace {
+    data: <Robot as Dynamics>::Data,
+    y: DMatrix<f64>,
+    w: DMatrix<f64>,
+}
+
+impl IdentificationRegressor {
+    /// The regressor of `scenario`'s robot and rig.
+    #[must_use]
+    pub fn new(scenario: &Scenario) -> Self {
+        let cols = Columns::new(&scenario.robot, &scenario.rig);
+        let base = base_parameters(scenario, &cols);
+        let nominal = DVector::from_vec(cols.nominal(&scenario.robot, &scenario.rig));
+        Self {
+            robot: scenario.robot.clone(),
+            rig: scenario.rig.clone(),
+            cols,
+            base,
+            nominal,
+        }
+    }
+
+    /// Names of the base parameters.
+    #[must_use]
+    pub fn names(&self) -> Vec<String> {
+        self.base.names()
+    }
+
+    /// Number of base parameters.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.base.len()
+    }
+
+    /// Whether there is no base parameter.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.base.len() == 0
+    }
+
+    /// Buffers for [`Self::rows`].
+    #[must_use]
+    pub fn workspace(&self) -> RegressorWorkspace {
+        let n = self.robot.dof();
+        RegressorWorkspace {
+            data: self.robot.make_data(),
+            y: DMatrix::zeros(n, self.robot.inertial_param_count()),
+            w: DMatrix::zeros(n, self.cols.len()),
+        }
+    }
+
+    /// The base rows at one state into `base_rows` (`dof x len`) and the joint torques
+    /// with the scenario's values (rigid-body dynamics, armature, friction) into `tau` [N m].
+    pub fn rows(
+        &self,
+        ws: &mut RegressorWorkspace,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        base_rows: &mut DMatrix<f64>,
+        tau: &mut [f64],
+    ) {
+        self.cols.rows(
+            &self.robot,
+            &mut ws.data,
+            &self.rig,
+            q,
+            qd,
+            qdd,
+            &mut ws.y,
+            &mut ws.w,
+        );
+        self.base.select(&ws.w, base_rows);
+        for (i, t) in tau.iter_mut().enumerate() {
+            *t = ws.w.row(i).dot(&self.nominal.transpose());
+        }
+    }
 }
 
 /// Least squares by SVD.

@@ -15,9 +15,14 @@
 //!   friction, with velocities and accelerations from zero-phase filtering of the measured
 //!   angles ([`filter`]) and the joint torques from the logged current or the motor model.
 //!
+//! An exciting trajectory for such logs is a finite Fourier series per joint optimised for
+//! the condition number of the identification regressor within the rig's limits
+//! ([`excite`]).
+//!
 //! The identified values are written back into the scenario's own text with their standard
 //! errors ([`scenario_out`]).
 
+pub mod excite;
 pub mod filter;
 pub mod inertial;
 pub mod log;
@@ -27,7 +32,10 @@ pub mod scenario_out;
 pub mod stats;
 pub mod twin;
 
-pub use inertial::{InertialFit, InertialSettings, TorqueSource, fit_inertial};
+pub use excite::{Excitation, ExciteSettings, excitation_scenario, excite};
+pub use inertial::{
+    IdentificationRegressor, InertialFit, InertialSettings, TorqueSource, fit_inertial,
+};
 pub use log::{LogError, LogFormat, RunLog};
 pub use output_error::{FitSettings, OutputErrorFit, fit};
 pub use playback::Playback;
@@ -45,10 +53,10 @@ pub enum IdentifyError {
     /// A log cannot be used.
     #[error(transparent)]
     Log(#[from] LogError),
-    /// A parameter cannot be identified as named.
-    #[error("--params {key}: {message}")]
+    /// A parameter or an option cannot be used as given.
+    #[error("{key}: {message}")]
     Param {
-        /// The key path as given.
+        /// What on the command line: `--params KEY`, `--cutoff-hz`, ...
         key: String,
         /// What is wrong.
         message: String,

@@ -56,7 +56,7 @@ pub fn write(
     let nominal = expand(source, &scenario.origin, base)?;
     for k in keys {
         place(&mut doc, k, &nominal, dof).map_err(|message| IdentifyError::Param {
-            key: k.key.clone(),
+            key: format!("--params {}", k.key),
             message,
         })?;
     }

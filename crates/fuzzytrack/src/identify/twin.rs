@@ -158,7 +158,7 @@ impl Twin {
         let mut params: Vec<FitParam> = Vec::with_capacity(specs.len());
         for spec in specs {
             let bad = |message: String| IdentifyError::Param {
-                key: spec.key.clone(),
+                key: format!("--params {}", spec.key),
                 message,
             };
             if params.iter().any(|p| p.key == spec.key) {

@@ -385,6 +385,27 @@ fn joint_trajectory(t: &JointTrajectorySection) -> Result<JointTrajectory, Param
                 _ => rename_deg(e),
             })?,
         ),
+        JointTrajectorySection::Fourier {
+            offset_deg,
+            frequency_hz,
+            ref sin_deg,
+            ref cos_deg,
+            duration,
+        } => JointTrajectory::Fourier(
+            trajectory::Fourier::new(
+                r(offset_deg),
+                sin_deg.iter().map(|&d| r(d)).collect(),
+                cos_deg.iter().map(|&d| r(d)).collect(),
+                frequency_hz,
+                duration.unwrap_or(f64::INFINITY),
+            )
+            .map_err(|e| match e.key.as_str() {
+                "frequency" => ParamError::new("frequency_hz", frequency_hz, e.rule),
+                "sin" => ParamError::new("sin_deg", e.value, e.rule),
+                "cos" => ParamError::new("cos_deg", e.value, e.rule),
+                _ => rename_deg(e),
+            })?,
+        ),
         JointTrajectorySection::Constant { position_deg } => {
             JointTrajectory::Constant(r(position_deg))
         }

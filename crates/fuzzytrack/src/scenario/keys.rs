@@ -23,6 +23,8 @@ pub enum Ty {
     PerJoint,
     /// A list of exactly this many numbers.
     List(usize),
+    /// A list of at least one number.
+    Numbers,
     /// A number or `"none"`.
     Limit,
     /// A number (times the identity), a list (the diagonal) or a list of rows.
@@ -53,6 +55,7 @@ impl Ty {
             ),
             Self::PerJoint => "a number, or a list with one number per joint".into(),
             Self::List(n) => format!("a list of {n} numbers"),
+            Self::Numbers => "a list of numbers".into(),
             Self::Limit => "a positive number or \"none\"".into(),
             Self::Matrix => {
                 "a number (times the identity), a list (the diagonal) or a list of rows".into()
@@ -790,6 +793,32 @@ pub const JOINT_TRAJECTORY: Section = Section {
                     req("amplitude_deg", Ty::Num, "deg", "amplitude"),
                     req("frequency_hz", Ty::Num, "Hz", "frequency"),
                     opt("phase_deg", Ty::Num, "deg", "0", "phase"),
+                    opt(
+                        "duration",
+                        Ty::Num,
+                        "s",
+                        "none (forever)",
+                        "end time, held afterwards",
+                    ),
+                ],
+            ),
+            (
+                "fourier",
+                &[
+                    req("offset_deg", Ty::Num, "deg", "centre q0"),
+                    req("frequency_hz", Ty::Num, "Hz", "base frequency f"),
+                    req(
+                        "sin_deg",
+                        Ty::Numbers,
+                        "deg",
+                        "sine amplitudes of harmonics 1, 2, ... (as many as cos_deg)",
+                    ),
+                    req(
+                        "cos_deg",
+                        Ty::Numbers,
+                        "deg",
+                        "cosine amplitudes of harmonics 1, 2, ...",
+                    ),
                     opt(
                         "duration",
                         Ty::Num,

@@ -531,6 +531,20 @@ pub enum JointTrajectorySection {
         /// End time [s] (held afterwards); omit for none.
         duration: Option<f64>,
     },
+    /// Finite Fourier series `offset + Σ_l (sin_l sin(2π l f t) + cos_l cos(2π l f t))`.
+    #[serde(rename = "fourier")]
+    Fourier {
+        /// [°]
+        offset_deg: f64,
+        /// Base frequency `f` [Hz].
+        frequency_hz: f64,
+        /// Sine amplitudes of harmonics 1, 2, ... [°].
+        sin_deg: Vec<f64>,
+        /// Cosine amplitudes of harmonics 1, 2, ... [°].
+        cos_deg: Vec<f64>,
+        /// End time [s] (held afterwards); omit for none.
+        duration: Option<f64>,
+    },
     /// Constant position.
     #[serde(rename = "constant")]
     Constant {

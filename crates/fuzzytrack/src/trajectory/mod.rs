@@ -8,11 +8,13 @@
 //! Units: radians (metres for prismatic joints), seconds.
 
 pub mod cubic;
+pub mod fourier;
 pub mod lspb;
 pub mod quintic;
 pub mod sinusoid;
 
 pub use cubic::Cubic;
+pub use fourier::Fourier;
 pub use lspb::Lspb;
 pub use quintic::Quintic;
 pub use sinusoid::Sinusoid;
@@ -41,6 +43,8 @@ pub enum JointTrajectory {
     Lspb(Lspb),
     /// Sinusoid.
     Sinusoid(Sinusoid),
+    /// Finite Fourier series (exciting trajectories for identification).
+    Fourier(Fourier),
     /// A constant position.
     Constant(f64),
 }
@@ -55,6 +59,7 @@ impl JointTrajectory {
             Self::Quintic(c) => c.sample(t),
             Self::Lspb(c) => c.sample(t),
             Self::Sinusoid(c) => c.sample(t),
+            Self::Fourier(c) => c.sample(t),
             Self::Constant(q) => Sample {
                 q: *q,
                 qd: 0.0,

@@ -34,8 +34,8 @@ fn condition(scenario: &Scenario, span: f64, samples: usize) -> f64 {
             .trajectory
             .sample_into(t, &mut q, &mut qd, &mut qdd);
         reg.rows(&mut ws, &q, &qd, &qdd, &mut rows, &mut tau);
-        for i in 0..n {
-            if qd[i].abs() < LOW_SPEED * scenario.rig.joints[i].friction.zero_velocity {
+        for (i, (v, j)) in qd.iter().zip(&scenario.rig.joints).enumerate() {
+            if v.abs() < LOW_SPEED * j.friction.zero_velocity {
                 rows.row_mut(i).fill(0.0);
             }
         }

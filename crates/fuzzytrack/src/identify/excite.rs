@@ -303,9 +303,8 @@ impl Evaluator<'_> {
                 .rows(&mut ws, &q, &qd, &qdd, &mut rows, &mut tau);
             // The identification leaves out the slow samples of a joint (see
             // `inertial::LOW_SPEED`); a zero row leaves the singular values as they are.
-            for i in 0..n {
-                let slow = LOW_SPEED * self.scenario.rig.joints[i].friction.zero_velocity;
-                if qd[i].abs() < slow {
+            for (i, (v, j)) in qd.iter().zip(&self.scenario.rig.joints).enumerate() {
+                if v.abs() < LOW_SPEED * j.friction.zero_velocity {
                     rows.row_mut(i).fill(0.0);
                 }
             }

@@ -68,6 +68,10 @@ enum Command {
     /// Run one controller in real time against a rig: the twin paced by the wall clock, or a
     /// plant over UDP (exit code 3: the rig or the real-time set-up could not be had).
     Control(commands::control::ControlArgs),
+    /// Serve the scenario's digital twin as a device over UDP (docs/protocol.md), for
+    /// `control --rig udp://HOST:PORT`.
+    #[command(subcommand)]
+    Rig(commands::rig::RigCommand),
     /// Tune the controllers' gains with an equal budget (nominal or over a study's trials),
     /// then compare them and validate them on fresh trials.
     Tune(commands::tune::TuneArgs),
@@ -198,6 +202,7 @@ fn main() -> ExitCode {
         Command::Control(a) => commands::control::run(&a),
         Command::Excite(a) => commands::excite::run(&a),
         Command::Identify(a) => commands::identify::run(&a),
+        Command::Rig(c) => commands::rig::run(&c),
         Command::Merge(a) => commands::merge::run(&a),
         Command::Tune(a) => commands::tune::run(&a),
         Command::Scenario(ScenarioCommand::Show { name }) => commands::scenario::show(name),

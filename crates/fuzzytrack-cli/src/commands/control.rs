@@ -17,6 +17,7 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, anyhow};
 use clap::Args;
+use fuzzytrack::hardware::udp::{UdpConfig, UdpRig};
 use fuzzytrack::hardware::{Hardware, Twin};
 use fuzzytrack::runtime::{self, RtConfig, RtPolicy, RtReport, TimingStats};
 use fuzzytrack::scenario::Scenario;
@@ -33,9 +34,20 @@ pub struct ControlArgs {
     /// Name of the controller in the scenario (case-insensitive), e.g. FLC.
     #[arg(long, short)]
     pub controller: String,
-    /// The rig: `twin` (the scenario's digital twin paced by the wall clock).
+    /// The rig: `twin` (the scenario's digital twin paced by the wall clock) or
+    /// `udp://HOST:PORT` (a plant speaking docs/protocol.md, e.g. `fuzzytrack rig serve`).
     #[arg(long, default_value = "twin", value_name = "RIG")]
     pub rig: String,
+    /// File holding the shared key for a UDP rig (or set FUZZYTRACK_KEY); required for any
+    /// address but loopback.
+    #[arg(long, value_name = "FILE")]
+    pub key_file: Option<std::path::PathBuf>,
+    /// Periods without a state from a UDP plant before the link counts as lost.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub link_timeout: u32,
+    /// How long to wait for a UDP plant's first state [s].
+    #[arg(long, default_value_t = 3.0, value_name = "S")]
+    pub start_timeout: f64,
     /// Length of the run [s] [default: the scenario's].
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
@@ -101,7 +113,32 @@ fn scenario(a: &ControlArgs) -> Result<Scenario, CliError> {
 }
 
 /// The hardware named by `--rig`.
-fn hardware(rig: &str, s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliError> {
+fn hardware(a: &ControlArgs, s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliError> {
+    let rig = a.rig.as_str();
+    if let Some(addr) = rig.strip_prefix("udp://") {
+        let plant = std::net::ToSocketAddrs::to_socket_addrs(addr)
+            .ok()
+            .and_then(|mut it| it.next())
+            .ok_or_else(|| bad(format!("--rig {rig}: not an address (udp://HOST:PORT)")))?;
+        if !(a.start_timeout.is_finite() && a.start_timeout > 0.0 && a.start_timeout <= 3600.0) {
+            return Err(bad(format!(
+                "--start-timeout {}: a number of seconds in (0, 3600]",
+                a.start_timeout
+            )));
+        }
+        if a.link_timeout == 0 {
+            return Err(bad("--link-timeout 0: at least 1 period".into()));
+        }
+        let config = UdpConfig {
+            key: super::rig::key(a.key_file.as_deref())?,
+            start_timeout: Duration::from_secs_f64(a.start_timeout),
+            link_timeout_periods: a.link_timeout,
+            ..UdpConfig::new(plant, s.sim.period)
+        };
+        return Ok(Box::new(
+            UdpRig::new(config, s.rig.dof()).map_err(|e| bad(format!("--rig {rig}: {e}")))?,
+        ));
+    }
     match rig {
         "twin" => Ok(Box::new(
             Twin::new(
@@ -112,7 +149,9 @@ fn hardware(rig: &str, s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliErro
             )
             .map_err(|e| bad(format!("{}: {e}", s.origin)))?,
         )),
-        other => Err(bad(format!("--rig {other}: unknown rig (twin)"))),
+        other => Err(bad(format!(
+            "--rig {other}: unknown rig (twin, or udp://HOST:PORT)"
+        ))),
     }
 }
 
@@ -146,15 +185,16 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
         a.run.max_memory.as_deref(),
         &|_| String::new(),
     )?;
+    // The rig's settings are checked, and the rig opened, before anything is written.
+    let mut hw = hardware(a, &s)?;
+    hw.configure()
+        .map_err(|e| CliError::Unavailable(anyhow!("{}: {e}", a.rig)))?;
     let dest = super::out_dir(&a.run, &format!("{}-{}-control", s.name, named.name));
     let out = if a.run.no_files {
         None
     } else {
         Some(OutputDir::create(&dest, a.run.force)?)
     };
-    let mut hw = hardware(&a.rig, &s)?;
-    hw.configure()
-        .map_err(|e| CliError::Failed(anyhow!("{}: {e}", a.rig)))?;
     let mut controller = named.build().expect("validated with the scenario");
     let n = s.rig.dof();
     let mut control = ControlLoop::new(
@@ -262,7 +302,16 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
     }];
     let mut results =
         serde_json::to_value(report::results(&s, a.run.ideal, &runs)).context("results")?;
-    results["rig"] = serde_json::json!({ "name": hw.name(), "truth": hw.has_truth() });
+    let counters: serde_json::Map<String, serde_json::Value> = hw
+        .counters()
+        .into_iter()
+        .map(|(k, v)| (k.to_owned(), v.into()))
+        .collect();
+    results["rig"] = serde_json::json!({
+        "name": hw.name(),
+        "truth": hw.has_truth(),
+        "link": counters,
+    });
     results["timing"] = serde_json::to_value(&timing).context("timing")?;
     let json = serde_json::to_string_pretty(&results).context("cannot encode the results")?;
     if let Some(out) = out {

@@ -6,6 +6,7 @@ pub mod excite;
 pub mod fis;
 pub mod identify;
 pub mod merge;
+pub mod rig;
 pub mod robot;
 pub mod run;
 pub mod scenario;

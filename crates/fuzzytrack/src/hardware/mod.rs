@@ -21,10 +21,14 @@
 //!
 //! - [`twin::Twin`]: the digital twin (plant, rig hardware, sensors), stepped one control
 //!   period per `write`. It is what `fuzzytrack compare`, `run` and `sweep` run.
+//! - [`udp::UdpRig`]: a plant across UDP (`docs/protocol.md`), such as the twin served by
+//!   `fuzzytrack rig serve` ([`udp::server`]) or a simulator of your own.
 
 pub mod twin;
+pub mod udp;
 
 pub use twin::Twin;
+pub use udp::UdpRig;
 
 use crate::sim::DivergenceCause;
 
@@ -276,6 +280,12 @@ pub trait Hardware {
     /// The last round trip to the plant the hardware measured [ns], if it measures one.
     fn round_trip_ns(&self) -> Option<i64> {
         None
+    }
+
+    /// Counters of the link to the plant for the run's report, by name (packets dropped by
+    /// reason, for a plant across a network). Called after the run; may allocate.
+    fn counters(&self) -> Vec<(&'static str, u64)> {
+        Vec::new()
     }
 
     /// Leaves the plant at `safe` (one value per joint) and stops. Best effort: it cannot

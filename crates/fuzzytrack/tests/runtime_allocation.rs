@@ -97,3 +97,78 @@ fn real_time_cycles_allocate_nothing() {
         assert!(log.time().windows(2).all(|w| w[1] > w[0]));
     }
 }
+
+#[test]
+fn cycles_against_a_plant_over_udp_allocate_nothing() {
+    // The twin served in another thread (its allocations are not counted here), lockstep and
+    // on its own clock; the controller's end of the link in this one.
+    use fuzzytrack::hardware::Hardware as _;
+    use fuzzytrack::hardware::udp::server::{self, ServeConfig};
+    use fuzzytrack::hardware::udp::{Key, UdpConfig, UdpRig};
+    let mut s = Scenario::paper();
+    s.sim.duration = 0.1;
+    for lockstep in [true, false] {
+        let key = Key::new(b"a key of sixteen bytes or more").unwrap();
+        let cfg = ServeConfig {
+            listen: "127.0.0.1:0".parse().unwrap(),
+            key: Some(key.clone()),
+            lockstep,
+            period: s.sim.period,
+            watchdog_periods: 50,
+            fault_at: None,
+            once: true,
+            idle_timeout: Some(std::time::Duration::from_secs(5)),
+            lockstep_timeout: std::time::Duration::from_secs(2),
+        };
+        let sock = server::bind(&cfg).unwrap();
+        let addr = sock.local_addr().unwrap();
+        let mut twin = Twin::new(
+            s.robot.clone(),
+            s.rig.clone(),
+            s.initial.clone(),
+            s.sim.clone(),
+        )
+        .unwrap();
+        let plant = std::thread::spawn(move || server::serve_on(&sock, &mut twin, &cfg, |_| {}));
+        let mut rig = UdpRig::new(
+            UdpConfig {
+                key: Some(key),
+                link_timeout_periods: 50,
+                ..UdpConfig::new(addr, s.sim.period)
+            },
+            2,
+        )
+        .unwrap();
+        rig.configure().unwrap();
+        let mut control = ControlLoop::new(
+            2,
+            s.trajectory.clone(),
+            s.sim.period,
+            s.sim.samples(),
+            s.safety.clone(),
+        )
+        .unwrap();
+        let c = s.controller("FLC").unwrap();
+        let mut controller = c.build().unwrap();
+        let (mut sink, _drain) = runtime::ring(2, 4, 1000);
+        let mut stats = TimingStats::new(1_000_000);
+        let stop = AtomicI32::new(0);
+        control
+            .start(controller.as_mut(), &mut rig, &mut sink)
+            .unwrap();
+        let before = allocations();
+        let outcome = runtime::cycles(
+            &mut control,
+            controller.as_mut(),
+            &mut rig,
+            &mut sink,
+            &mut stats,
+            &stop,
+        );
+        let after = allocations();
+        assert_eq!(after - before, 0, "lockstep {lockstep}: {outcome}");
+        assert!(outcome.is_completed(), "lockstep {lockstep}: {outcome}");
+        assert!(stats.round_trip.count() > 50);
+        plant.join().unwrap().unwrap();
+    }
+}

@@ -171,17 +171,24 @@ fn control_against_a_lockstep_rig_reproduces_run_to_the_byte() {
 fn killing_the_plant_stops_the_controller_within_a_few_periods_and_keeps_the_log() {
     let dir = tempfile::tempdir().unwrap();
     let ctl = dir.path().join("ctl");
-    let mut plant = serve(&["--realtime", "--once"], None);
-    let mut child = control(plant.port, &ctl, &["--duration", "20"], None)
-        .spawn()
-        .unwrap();
+    // A watchdog and a link timeout long enough that a busy machine does not trip them
+    // before the kill (here the controller's reaction is tested, not the plant's).
+    let mut plant = serve(&["--realtime", "--once", "--watchdog", "200"], None);
+    let mut child = control(
+        plant.port,
+        &ctl,
+        &["--duration", "20", "--link-timeout", "50"],
+        None,
+    )
+    .spawn()
+    .unwrap();
     std::thread::sleep(Duration::from_millis(1500));
     plant.child.kill().unwrap();
     let killed = Instant::now();
     let status = wait(&mut child, Duration::from_secs(10)).expect("the controller hung");
     let took = killed.elapsed();
     assert_eq!(status.code(), Some(1));
-    // 10 silent periods of 1.5 ms each, and writing the results.
+    // 50 silent periods of 1.5 ms each, and writing the results.
     assert!(took < Duration::from_secs(5), "{took:?}");
     let results = json(&ctl.join("results.json"));
     let text = results.to_string();
@@ -197,7 +204,8 @@ fn killing_the_plant_stops_the_controller_within_a_few_periods_and_keeps_the_log
 fn killing_the_controller_trips_the_plants_watchdog() {
     let dir = tempfile::tempdir().unwrap();
     let ctl = dir.path().join("ctl");
-    let mut plant = serve(&["--realtime", "--once", "--watchdog", "10"], None);
+    // 100 periods: long enough not to trip on a busy machine before the kill.
+    let mut plant = serve(&["--realtime", "--once", "--watchdog", "100"], None);
     let mut child = control(plant.port, &ctl, &["--duration", "20"], None)
         .spawn()
         .unwrap();

@@ -20,6 +20,7 @@ fn problem(name: &str) -> Problem {
         bounds: Vec::new(),
         statistic: Statistic::Mean,
         ideal: false,
+        span_decades: None,
     };
     setup::problems(&Scenario::paper(), None, &options, None)
         .unwrap()

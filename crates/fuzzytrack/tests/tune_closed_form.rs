@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use fuzzytrack::scenario::Scenario;
 use fuzzytrack::tune::search::{self, Record, SearchSettings};
 use fuzzytrack::tune::setup::{self, TuneOptions};
-use fuzzytrack::tune::{Problem, PsoSettings, Statistic, Status};
+use fuzzytrack::tune::{OptimizerSettings, Problem, Statistic, Status};
 
 fn scenario(kp: f64, kd: f64) -> Scenario {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"));
@@ -113,6 +113,7 @@ fn options(objective: &str, constraints: Vec<String>, bounds: &[&str]) -> TuneOp
         bounds: bounds.iter().map(|s| (*s).to_owned()).collect(),
         statistic: Statistic::Mean,
         ideal: false,
+        span_decades: None,
     }
 }
 
@@ -126,7 +127,7 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 fn tune(p: &Problem, budget: usize, threads: usize) -> Vec<Record> {
     let settings = SearchSettings {
         budget,
-        pso: PsoSettings::default(),
+        optimizer: OptimizerSettings::default(),
         seed: 1,
     };
     search::search(p, &settings, &pool(threads), &BTreeMap::new(), &mut |_| {
@@ -280,7 +281,7 @@ fn identical_for_any_thread_count_and_after_a_resume() {
     let known: BTreeMap<usize, Record> = one[..27].iter().map(|r| (r.index, r.clone())).collect();
     let settings = SearchSettings {
         budget: 60,
-        pso: PsoSettings::default(),
+        optimizer: OptimizerSettings::default(),
         seed: 1,
     };
     let mut fresh = 0;

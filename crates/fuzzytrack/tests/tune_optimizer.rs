@@ -2,15 +2,30 @@
 //! test functions whose optima are known in closed form: the shifted sphere (minimum 0 at the
 //! shift), Rosenbrock's valley (0 at (1, 1), Rosenbrock 1960), Himmelblau's function (0 at
 //! four points, one of them (3, 2), Himmelblau 1972) and Rastrigin's (0 at the origin among
-//! about 10^d local minima, Rastrigin 1974). Tolerances are on the distance to the optimum.
+//! about 10^d local minima, Rastrigin 1974), and a narrow rotated valley, where the swarm
+//! alone crawls and the Nelder–Mead polish does not. Tolerances are on the distance to the
+//! optimum.
 
+use std::collections::HashSet;
 use std::convert::Infallible;
 
-use fuzzytrack::tune::optimize::{self, PsoSettings};
+use fuzzytrack::tune::optimize::{self, OptimizerSettings};
 
 /// Minimises `f` over the box `[lo, hi]^d` (mapped to the unit cube) with `budget` evaluations;
 /// returns the best point, its value and the number of evaluations made.
 fn run(
+    d: usize,
+    lo: f64,
+    hi: f64,
+    budget: usize,
+    seed: u64,
+    f: impl Fn(&[f64]) -> f64,
+) -> (Vec<f64>, f64, usize) {
+    run_with(&OptimizerSettings::default(), d, lo, hi, budget, seed, f)
+}
+
+fn run_with(
+    settings: &OptimizerSettings,
     d: usize,
     lo: f64,
     hi: f64,
@@ -37,7 +52,7 @@ fn run(
                 })
                 .collect())
         };
-    optimize::minimize(d, budget, &PsoSettings::default(), seed, &mut evaluate).unwrap();
+    optimize::minimize(d, budget, settings, seed, &mut evaluate).unwrap();
     (best.0, best.1, count)
 }
 
@@ -108,11 +123,14 @@ fn the_budget_is_exact_for_any_remainder() {
         let (_, _, n) = run(3, 0.0, 1.0, budget, 7, |x| x.iter().sum());
         assert_eq!(n, budget);
     }
-    let err =
-        optimize::minimize::<Infallible>(2, 19, &PsoSettings::default(), 1, &mut |_, _, p| {
-            Ok(vec![0.0; p.len()])
-        })
-        .unwrap_err();
+    let err = optimize::minimize::<Infallible>(
+        2,
+        19,
+        &OptimizerSettings::default(),
+        1,
+        &mut |_, _, p| Ok(vec![0.0; p.len()]),
+    )
+    .unwrap_err();
     assert!(
         err.to_string().contains("at least the number of particles"),
         "{err}"
@@ -127,9 +145,94 @@ fn a_seed_fixes_the_search() {
             pts.extend_from_slice(p);
             Ok(p.iter().map(|u| (u[0] - 0.3).powi(2) + u[1]).collect())
         };
-        optimize::minimize(2, 100, &PsoSettings::default(), seed, &mut evaluate).unwrap();
+        optimize::minimize(2, 100, &OptimizerSettings::default(), seed, &mut evaluate).unwrap();
         pts
     };
     assert_eq!(trace(5), trace(5));
     assert_ne!(trace(5), trace(6));
+}
+
+/// A valley along the diagonal of the cube, 1000 times steeper across than along it: the
+/// shape of an FLC's objective in `(log a_u, log a_ep)`, where only the product matters
+/// much. Minimum 0 at `c`.
+fn valley(x: &[f64], c: &[f64]) -> f64 {
+    let d = x.len() as f64;
+    let z: Vec<f64> = x.iter().zip(c).map(|(x, c)| x - c).collect();
+    let along = z.iter().sum::<f64>() / d.sqrt();
+    let across = z.iter().map(|z| z * z).sum::<f64>() - along * along;
+    along * along + 1000.0 * across
+}
+
+#[test]
+fn the_polish_walks_a_narrow_valley_the_swarm_crawls() {
+    // The valley leaves the box [-2, 2]^6 through a face: the swarm's best often lies on it,
+    // and a simplex that is clamped there (rather than folded back) stalls.
+    let c = [0.8, -0.6, 0.5, 0.9, -0.3, 0.7];
+    let swarm_only = OptimizerSettings {
+        polish: 0.0,
+        ..OptimizerSettings::default()
+    };
+    for seed in 1..=6 {
+        let (_, ys, _) = run_with(&swarm_only, 6, -2.0, 2.0, 500, seed, |x| valley(x, &c));
+        let (xh, yh, n) = run(6, -2.0, 2.0, 500, seed, |x| valley(x, &c));
+        assert_eq!(n, 500);
+        eprintln!("seed {seed}: swarm alone {ys:.2e}, with the polish {yh:.2e}");
+        // Measured 2026-12-14: the swarm alone ends at f = 2 to 61, the polish at
+        // 6e-4 to 0.14 for every seed; clamped at the faces, the polish stalls at 7 to 33.
+        assert!(yh < 0.5, "seed {seed}: f = {yh:e} at {xh:?}");
+        assert!(yh < 0.1 * ys, "seed {seed}: {yh:e} against the swarm alone {ys:e}");
+    }
+}
+
+#[test]
+fn the_polish_finds_an_optimum_on_the_boundary_and_never_repeats_a_point() {
+    // Minimum at the corner (0, ..., 0) of the box: the simplex must come back into the cube.
+    let settings = OptimizerSettings::default();
+    let (swarm, polish) = optimize::split(300, 4, &settings);
+    assert_eq!((swarm, polish), (120, 180));
+    let mut points: Vec<Vec<f64>> = Vec::new();
+    let mut evaluate = |first: usize, _: usize, p: &[Vec<f64>]| -> Result<Vec<f64>, Infallible> {
+        assert_eq!(first, points.len());
+        points.extend_from_slice(p);
+        Ok(p.iter().map(|u| u.iter().sum::<f64>() + 1.0).collect())
+    };
+    optimize::minimize(4, 300, &settings, 3, &mut evaluate).unwrap();
+    assert_eq!(points.len(), 300);
+    assert!(points.iter().flatten().all(|x| (0.0..=1.0).contains(x)));
+    let best = points
+        .iter()
+        .map(|u| u.iter().sum::<f64>())
+        .fold(f64::INFINITY, f64::min);
+    assert!(best < 1e-3, "best sum {best:e}");
+    let polished: HashSet<Vec<u64>> = points[swarm..]
+        .iter()
+        .map(|u| u.iter().map(|x| x.to_bits()).collect())
+        .collect();
+    assert_eq!(
+        polished.len(),
+        polish,
+        "a point the simplex asks for again is not re-run"
+    );
+}
+
+#[test]
+fn the_split_is_exact_and_too_small_a_polish_goes_to_the_swarm() {
+    let s = OptimizerSettings::default();
+    assert_eq!(optimize::split(500, 8, &s), (200, 300));
+    assert_eq!(optimize::split(501, 8, &s), (200, 301));
+    // The swarm keeps at least one generation.
+    assert_eq!(optimize::split(30, 2, &s), (20, 10));
+    // Fewer polish evaluations than a simplex needs (d + 1): all to the swarm.
+    assert_eq!(optimize::split(25, 8, &s), (25, 0));
+    let none = OptimizerSettings { polish: 0.0, ..s };
+    assert_eq!(optimize::split(500, 8, &none), (500, 0));
+    let err = optimize::minimize::<Infallible>(
+        2,
+        100,
+        &OptimizerSettings { polish: 1.0, ..s },
+        1,
+        &mut |_, _, p| Ok(vec![0.0; p.len()]),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("polish"), "{err}");
 }

@@ -30,7 +30,7 @@ use fuzzytrack::study::run::default_threads;
 use fuzzytrack::tune::journal::{self, BoxInfo, Journal, Manifest};
 use fuzzytrack::tune::search::{self, Record, SearchSettings, ThreadPool};
 use fuzzytrack::tune::setup::{self, Cases, TuneOptions};
-use fuzzytrack::tune::{Problem, PsoSettings, Statistic, Status, TuneError};
+use fuzzytrack::tune::{OptimizerSettings, Problem, Statistic, Status, TuneError};
 
 use crate::output::OutputDir;
 use crate::{CliError, plot_tune, report, term, tune_report};
@@ -60,9 +60,13 @@ pub struct TuneArgs {
     pub constraints: Vec<String>,
     /// A search range, NAME.GAIN[J]=LOW:HIGH[:log|linear] or NAME.GAIN=fixed (NAME: a
     /// controller's name or kind; repeat) [default: [g/100, 100 g] around the scenario's gain,
-    /// log scale].
+    /// log scale; see --span].
     #[arg(long = "bounds", value_name = "NAME.GAIN=LOW:HIGH")]
     pub bounds: Vec<String>,
+    /// The default search range: this many decades either side of the scenario's gain
+    /// [default: [tune] span_decades, else 2].
+    #[arg(long, value_name = "DECADES")]
+    pub span: Option<f64>,
     /// Tune over trials of a study: a scenario (file or built-in name) whose [study] section
     /// is applied to SCENARIO (it may be SCENARIO itself).
     #[arg(long, value_name = "STUDY")]
@@ -80,6 +84,10 @@ pub struct TuneArgs {
     /// Particles of the swarm (the same for every controller).
     #[arg(long, value_name = "P", default_value_t = 20)]
     pub particles: usize,
+    /// Share of the budget for the Nelder–Mead polish after the swarm, in [0, 1) (the same
+    /// for every controller; 0: the swarm alone).
+    #[arg(long, value_name = "SHARE", default_value_t = 0.6)]
+    pub polish: f64,
     /// Threads [default: SLURM_CPUS_PER_TASK when set, else every core].
     #[arg(long, short, value_name = "J")]
     pub jobs: Option<usize>,
@@ -156,6 +164,7 @@ fn manifest(
         constraints: p0.constraints.iter().map(ToString::to_string).collect(),
         budget: a.budget,
         particles: a.particles,
+        polish: a.polish,
         seed: a.seed.to_string(),
         boxes: problems
             .iter()
@@ -313,9 +322,16 @@ pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
         bounds: a.bounds.clone(),
         statistic,
         ideal: a.ideal,
+        span_decades: a.span,
     };
     let problems = setup::problems(&scenario, base.as_deref(), &options, cases.as_ref())
         .map_err(tune_error)?;
+    if !(0.0..1.0).contains(&a.polish) {
+        return Err(bad(format!(
+            "--polish {}: must lie in [0, 1) (the share of the budget for Nelder–Mead)",
+            a.polish
+        )));
+    }
     if a.budget < a.particles || a.particles == 0 {
         return Err(bad(format!(
             "--budget {}: must be at least the number of particles ({}, --particles)",
@@ -338,14 +354,15 @@ pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
     let pool = search::pool(threads).map_err(tune_error)?;
     let settings = SearchSettings {
         budget: a.budget,
-        pso: PsoSettings {
+        optimizer: OptimizerSettings {
             particles: a.particles,
-            ..PsoSettings::default()
+            polish: a.polish,
+            ..OptimizerSettings::default()
         },
         seed: a.seed,
     };
     term::note(&format!(
-        "fuzzytrack: tuning {} of {} ({}{}): {} evaluations each{}, particle swarm of {}, seed {}; {} threads",
+        "fuzzytrack: tuning {} of {} ({}{}): {} evaluations each{}, {}, seed {}; {} threads",
         problems
             .iter()
             .map(|p| p.name.as_str())
@@ -359,7 +376,7 @@ pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
             " over {} study trials ({})",
             c.trials, problems[0].statistic
         )),
-        a.particles,
+        optimizer_text(a, problems[0].params.len()),
         a.seed,
         threads
     ));
@@ -385,6 +402,26 @@ pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
     )
 }
 
+/// The optimizer and its split of the budget, for the reports (`dim`: gains of one problem).
+fn optimizer_text(a: &TuneArgs, dim: usize) -> String {
+    let settings = OptimizerSettings {
+        particles: a.particles,
+        polish: a.polish,
+        ..OptimizerSettings::default()
+    };
+    let (swarm, polish) = fuzzytrack::tune::optimize::split(a.budget, dim, &settings);
+    let pso = format!(
+        "argmin particle swarm (SPSO 2011 weights), {} particles, {} generations ({swarm} evaluations)",
+        a.particles,
+        fuzzytrack::tune::optimize::generations(swarm, a.particles) + 1
+    );
+    if polish == 0 {
+        pso
+    } else {
+        format!("{pso}, then argmin Nelder–Mead from the best point ({polish} evaluations)")
+    }
+}
+
 /// Writes the tuned scenario, the summary, the figures, the comparison and the hold-out.
 #[allow(clippy::too_many_arguments)]
 fn finish(
@@ -408,11 +445,7 @@ fn finish(
         write_atomic(&p, bytes).with_context(|| format!("cannot write {}", p.display()))?;
         Ok(())
     };
-    let optimizer = format!(
-        "argmin particle swarm (SPSO 2011 weights), {} particles, {} generations",
-        a.particles,
-        fuzzytrack::tune::optimize::generations(a.budget, a.particles) + 1
-    );
+    let optimizer = optimizer_text(a, problems[0].params.len());
     let mut controllers = Vec::new();
     let mut tuned = Vec::new();
     for (p, (records, given)) in problems.iter().zip(results) {

@@ -4,7 +4,7 @@
 //! ```text
 //! manifest.toml             program version, SHA-256 of the scenario (and study) text, the
 //!                           objective, constraints, statistic, cases, plant, budget, swarm
-//!                           settings, seed, and each controller's search box
+//!                           settings (particles, polish share), seed, and each controller's search box
 //! journal-NAME.csv          rows in index order within a generation, appended per generation
 //! evaluations-NAME.csv      every row in index order, written when NAME's search is done
 //! ```
@@ -277,6 +277,8 @@ pub struct Manifest {
     pub budget: usize,
     /// Particles per generation.
     pub particles: usize,
+    /// Share of the budget for the Nelder–Mead polish.
+    pub polish: f64,
     /// The swarm's seed (as a string: TOML integers are signed).
     pub seed: String,
     /// Each controller's search box.

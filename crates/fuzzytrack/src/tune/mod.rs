@@ -26,7 +26,7 @@ pub mod setup;
 pub mod spec;
 
 pub use evaluate::{Evaluation, Problem, Statistic, Status};
-pub use optimize::PsoSettings;
+pub use optimize::OptimizerSettings;
 pub use search::{Record, SearchSettings};
 pub use setup::{Cases, TuneOptions};
 

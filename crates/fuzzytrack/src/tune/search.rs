@@ -15,7 +15,7 @@ pub use rayon::ThreadPool;
 
 use super::TuneError;
 use super::evaluate::{Evaluation, Problem, Status};
-use super::optimize::{self, PsoSettings};
+use super::optimize::{self, OptimizerSettings};
 
 /// One evaluation of the search.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,7 +38,7 @@ pub struct SearchSettings {
     /// Evaluations per controller (a robust evaluation runs every case).
     pub budget: usize,
     /// The swarm.
-    pub pso: PsoSettings,
+    pub optimizer: OptimizerSettings,
     /// The swarm's seed.
     pub seed: u64,
 }
@@ -105,7 +105,7 @@ pub fn search(
     optimize::minimize(
         problem.params.len(),
         settings.budget,
-        &settings.pso,
+        &settings.optimizer,
         settings.seed,
         &mut evaluate,
     )

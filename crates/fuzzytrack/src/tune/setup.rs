@@ -30,6 +30,9 @@ pub struct TuneOptions {
     pub statistic: Statistic,
     /// Run on the idealised rig.
     pub ideal: bool,
+    /// Default range in decades either side of each gain (default: `[tune] span_decades`,
+    /// else 2).
+    pub span_decades: Option<f64>,
 }
 
 /// A study whose first `trials` trials are the cases of a robust tune.
@@ -108,7 +111,16 @@ pub fn problems(
     options: &TuneOptions,
     cases: Option<&Cases>,
 ) -> Result<Vec<Problem>, TuneError> {
-    let section = TuneSection::parse(scenario.tune.as_ref())?;
+    let mut section = TuneSection::parse(scenario.tune.as_ref())?;
+    if let Some(span) = options.span_decades {
+        if !(span.is_finite() && span > 0.0) {
+            return Err(spec_err(
+                "--span",
+                format!("{span}: must be a positive number of decades"),
+            ));
+        }
+        section.span_decades = span;
+    }
     let dof = scenario.rig.dof();
     let objective_text = options
         .objective

@@ -346,7 +346,7 @@ fn bad_input_exits_2_naming_the_key() {
         ),
         (vec!["--controller", "PD", "--budget", "5"], "--budget"),
         (vec!["--controller", "PD", "--polish", "1"], "--polish 1"),
-        (vec!["--controller", "PD", "--polish", "-0.1"], "--polish -0.1"),
+        (vec!["--controller", "PD", "--polish=-0.1"], "--polish -0.1"),
         (vec!["--controller", "PD", "--span", "0"], "--span"),
         (vec!["--controller", "PD", "--span", "inf"], "--span"),
     ] {

@@ -180,7 +180,10 @@ fn the_polish_walks_a_narrow_valley_the_swarm_crawls() {
         // Measured 2026-12-14: the swarm alone ends at f = 2 to 61, the polish at
         // 6e-4 to 0.14 for every seed; clamped at the faces, the polish stalls at 7 to 33.
         assert!(yh < 0.5, "seed {seed}: f = {yh:e} at {xh:?}");
-        assert!(yh < 0.1 * ys, "seed {seed}: {yh:e} against the swarm alone {ys:e}");
+        assert!(
+            yh < 0.1 * ys,
+            "seed {seed}: {yh:e} against the swarm alone {ys:e}"
+        );
     }
 }
 

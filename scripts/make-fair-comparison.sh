@@ -1,31 +1,84 @@
 #!/usr/bin/env bash
 # Regenerates the equal-budget tunes behind docs/fair-comparison.md: every controller of the
 # paper's scenario tuned with the same budget, optimizer and seed, on the twin and on the
-# idealised rig, nominally and over 16 trials of the robustness study, without and with a
-# chattering constraint; each validated on 200 fresh trials of the robustness study. Writes
-# docs/results/fair/<case>/ (tune.md, tune.json, tuned.toml, figures, compare, hold-out
-# summaries). Takes about 15 minutes on 2 cores after the build.
+# idealised rig, nominally and over 4 trials of the robustness study (common random numbers),
+# under a chattering constraint (total variation of the command), the twin also without it,
+# and the headline case again at budget 1000; each case is validated on 100 fresh trials of
+# the robustness study with sweep's paired statistics. Writes docs/results/fair/<case>/ (tune.md, tune.json, tuned.toml,
+# figures, compare, hold-out summaries) and the tables of docs/fair-comparison.md
+# (docs/results/fair/tables.md, copied between the doc's markers).
+#
+#   scripts/make-fair-comparison.sh     (JOBS=J threads in all, PAR=P cases at a time, TRIALS=K)
+#
+# About 35 minutes on the 2-core machine while it was shared (load 15-19), 2 cases at a time.
+# Each case is resumed if its folder exists and was made from the same scenario and settings
+# (a killed run continues where it stopped); delete docs/results/fair/<case>/ to run a case
+# again from scratch (and the whole folder after the paper's scenario has changed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release -q -p fuzzytrack-cli
-bin=target/release/fuzzytrack
+# BIN=path: a fuzzytrack binary already built (default: build this checkout's).
+if [ -z "${BIN:-}" ]; then
+    cargo build --release -q -p fuzzytrack-cli
+fi
+bin=${BIN:-${CARGO_TARGET_DIR:-target}/release/fuzzytrack}
 out=docs/results/fair
+jobs=${JOBS:-$(nproc)}
 budget=500
 seed=1
-trials=16
-holdout=200
-tv="max(tv) <= 1000"   # total variation of the command over the 8 s window [V]
+span=3          # every gain searched over 3 decades either side of the paper's value
+trials=${TRIALS:-4}   # study trials per robust evaluation (each doubling doubles the robust tunes' time)
+holdout=100
 mkdir -p "$out"
-common=(--all --budget "$budget" --seed "$seed" --holdout "$holdout" --holdout-study robustness --force)
+big=${BIG:-1000}   # the budget that measures how far from converged 500 evaluations are
+par=${PAR:-2}
+common=(--all --seed "$seed" --span "$span" --resume
+        --jobs "$(( jobs / par > 0 ? jobs / par : 1 ))" --holdout-study robustness)
 # Exit code 1 means a controller found no feasible gains: that is a result, reported in tune.md.
-tune() { local name=$1; shift; "$bin" tune paper "${common[@]}" --out "$out/$name" "$@" > /dev/null || [ $? -eq 1 ]; }
-tune twin-nominal
-tune twin-nominal-tv --constraint "$tv"
-tune ideal-nominal --ideal
-tune twin-robust --robust robustness --trials "$trials"
-tune twin-robust-tv --robust robustness --trials "$trials" --constraint "$tv"
-tune ideal-robust --ideal --robust robustness --trials "$trials"
-# Keep tables, JSON, the tuned scenarios and figures; the evaluations and time series are
-# reproducible and large.
-rm -f "$out"/*/compare/timeseries-*.csv "$out"/*/holdout/results.csv
-echo "wrote $out/{twin,ideal}-{nominal,robust}*/"
+tune() {
+    local name=$1; shift
+    local b=(--budget "$budget") a
+    for a in "$@"; do [ "$a" != --budget ] || b=(); done
+    echo "== $name: start $(date -u +%H:%M:%S)"
+    "$bin" tune paper "${common[@]}" "${b[@]}" --out "$out/$name" "$@" > /dev/null 2> "$out/$name.log" \
+        || [ $? -eq 1 ] || { echo "== $name: FAILED (see $out/$name.log)"; return 1; }
+    rm -f "$out/$name.log"
+    echo "== $name: done $(date -u +%H:%M:%S)"
+}
+tv() { echo "--constraint=max(tv) <= $1"; }   # total variation of the command over 2-10 s [V]
+# PAR cases at a time, JOBS / PAR threads each (a tune's result does not depend on its thread
+# count). The headline first (the chattering constraint of docs/fair-comparison.md), then the
+# robust tune, the idealised rig, the larger budget and the unconstrained tune.
+cases=(
+    "twin-nominal-tv1000 $(printf %q "$(tv 1000)") --holdout $holdout"
+    "twin-robust-tv1000 --robust robustness --trials $trials $(printf %q "$(tv 1000)") --holdout $holdout"
+    "ideal-nominal-tv1000 --ideal $(printf %q "$(tv 1000)") --holdout $holdout"
+    "ideal-robust-tv1000 --ideal --robust robustness --trials $trials $(printf %q "$(tv 1000)") --holdout $holdout"
+    "twin-nominal-tv1000-b$big $(printf %q "$(tv 1000)") --budget $big --holdout 0"
+    "twin-nominal --holdout $holdout"
+)
+failed=0
+running=0
+for c in "${cases[@]}"; do
+    if [ "$running" -ge "$par" ]; then
+        wait -n || failed=1
+        running=$((running - 1))
+    fi
+    eval "tune $c" &
+    running=$((running + 1))
+done
+while [ "$running" -gt 0 ]; do
+    wait -n || failed=1
+    running=$((running - 1))
+done
+[ "$failed" -eq 0 ] || { echo "some cases failed; run the script again to resume them"; exit 1; }
+# Keep tables, JSON, the tuned scenarios, the evaluations and figures; the time series and the
+# hold-out's raw rows are reproducible and large.
+rm -f "$out"/*/compare/timeseries-*.csv "$out"/*/holdout/results.csv "$out"/*/holdout/journal.csv
+python3 scripts/fair_tables.py "$out" > "$out/tables.md"
+# docs/fair-comparison.md quotes the tables between its markers.
+awk -v file="$out/tables.md" '
+    /^<!-- tables: begin/ { print; while ((getline line < file) > 0) print line; skip = 1; next }
+    /^<!-- tables: end/ { skip = 0 }
+    !skip { print }
+' docs/fair-comparison.md > docs/fair-comparison.md.tmp && mv docs/fair-comparison.md.tmp docs/fair-comparison.md
+echo "wrote $out/*/ and the tables of docs/fair-comparison.md"

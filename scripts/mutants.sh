@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Mutation testing of the laws and measures, one module at a time (see README.md, Testing).
 #
-#   scripts/mutants.sh [MODULE...]      # control metrics rig trajectory model sim engine (default: all)
+#   scripts/mutants.sh [MODULE...]      # control metrics rig trajectory model sim engine (default: all),
+#                                       # or tune (tune/, ~490 mutants), tune-optimize (its optimizer, ~110)
 #
 # Each module is mutated with cargo-mutants (`cargo install cargo-mutants`) and tested by the
 # test targets that exercise it, so that a mutant rebuilds a handful of test binaries instead
@@ -49,6 +50,10 @@ module() {
     sim) echo "-p fuzzytrack -f $lib/sim/** --cargo-arg=--lib"
         targets sim_allocation sim_divergence sim_energy sim_step_halving rig_physics control_sign ;;
     engine) echo "-p fuzzytrack-fis -f crates/fuzzytrack-fis/src/engine.rs --cargo-arg=--tests" ;;
+    tune-optimize) echo "-p fuzzytrack -f $lib/tune/optimize.rs"
+        targets tune_optimizer tune_closed_form ;;
+    tune) echo "-p fuzzytrack -f $lib/tune/** --cargo-arg=--lib"
+        targets tune_optimizer tune_closed_form ;;
     *) echo "unknown module $name" >&2; exit 2 ;;
     esac
 }

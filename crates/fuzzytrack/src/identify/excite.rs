@@ -28,7 +28,7 @@ use super::IdentifyError;
 use super::inertial::{IdentificationRegressor, LOW_SPEED};
 use crate::rig::ActuatorParams;
 use crate::scenario::Scenario;
-use crate::tune::PsoSettings;
+use crate::tune::OptimizerSettings;
 use crate::tune::optimize;
 
 /// Weight of the relative limit violations in the cost.
@@ -422,9 +422,11 @@ pub fn excite(scenario: &Scenario, settings: &ExciteSettings) -> Result<Excitati
     let dim = n * (2 * settings.harmonics - 1);
     let mut best: Option<(f64, Vec<f64>)> = None;
     let mut used = 0;
-    let pso = PsoSettings {
+    // The swarm alone, for the whole budget (no Nelder–Mead polish).
+    let pso = OptimizerSettings {
         particles: settings.particles,
-        ..PsoSettings::default()
+        polish: 0.0,
+        ..OptimizerSettings::default()
     };
     let mut evaluate = |_first: usize, _generation: usize, xs: &[Vec<f64>]| {
         use rayon::prelude::*;

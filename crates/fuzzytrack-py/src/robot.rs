@@ -78,13 +78,7 @@ impl PyRobot {
         + Sync,
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.robot.dof();
-        let samples: Vec<Samples> = inputs
-            .iter()
-            .map(|(name, x)| Samples::read(x, n, name))
-            .collect::<PyResult<_>>()?;
-        let named: Vec<(&str, &Samples)> =
-            inputs.iter().map(|(k, _)| *k).zip(samples.iter()).collect();
-        let len = same_len(&named)?;
+        let (samples, len) = read_inputs(inputs, n)?;
         let robot = &self.robot;
         let out = py.detach(|| {
             let mut data = robot.make_data();
@@ -117,13 +111,7 @@ impl PyRobot {
         + Sync,
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.robot.dof();
-        let samples: Vec<Samples> = inputs
-            .iter()
-            .map(|(name, x)| Samples::read(x, n, name))
-            .collect::<PyResult<_>>()?;
-        let named: Vec<(&str, &Samples)> =
-            inputs.iter().map(|(k, _)| *k).zip(samples.iter()).collect();
-        let len = same_len(&named)?;
+        let (samples, len) = read_inputs(inputs, n)?;
         let robot = &self.robot;
         let out = py.detach(|| {
             let mut data = robot.make_data();
@@ -470,4 +458,18 @@ impl PyRobot {
             self.robot.joint_names()
         )
     }
+}
+
+/// Reads every named input as `n`-wide samples and checks they have one length.
+fn read_inputs<'a, 'py>(
+    inputs: &'a [(&str, &'a PyArrayLikeDyn<'py, f64, AllowTypeChange>)],
+    n: usize,
+) -> PyResult<(Vec<Samples<'a>>, usize)> {
+    let samples: Vec<Samples> = inputs
+        .iter()
+        .map(|(name, x)| Samples::read(x, n, name))
+        .collect::<PyResult<_>>()?;
+    let named: Vec<(&str, &Samples)> = inputs.iter().map(|(k, _)| *k).zip(samples.iter()).collect();
+    let len = same_len(&named)?;
+    Ok((samples, len))
 }

@@ -42,13 +42,15 @@ module() {
     metrics) echo "-p fuzzytrack -f $lib/metrics.rs"
         targets metrics_synthetic ;;
     rig) echo "-p fuzzytrack -f $lib/rig/** --cargo-arg=--lib"
-        targets rig_stages rig_physics ;;
+        targets rig_stages rig_physics sim_divergence sim_fast_path ;;
     trajectory) echo "-p fuzzytrack -f $lib/trajectory/** --cargo-arg=--lib"
-        targets trajectory_boundaries ;;
+        targets trajectory_boundaries control_sign ;;
     model) echo "-p fuzzytrack -f $lib/model/** --cargo-arg=--lib"
-        targets dynamics_planar2 scenario_robots $chain_tests ;;
+        targets dynamics_planar2 scenario_robots regressor_identities regressor_base_params \
+            regressor_alloc $chain_tests ;;
     sim) echo "-p fuzzytrack -f $lib/sim/** --cargo-arg=--lib"
-        targets sim_allocation sim_divergence sim_energy sim_step_halving rig_physics control_sign ;;
+        targets sim_allocation sim_divergence sim_energy sim_step_halving sim_cancel sim_fast_path \
+            runtime_allocation rig_physics control_sign ;;
     engine) echo "-p fuzzytrack-fis -f crates/fuzzytrack-fis/src/engine.rs --cargo-arg=--tests" ;;
     tune-optimize) echo "-p fuzzytrack -f $lib/tune/optimize.rs"
         targets tune_optimizer tune_closed_form ;;

@@ -109,3 +109,47 @@ fn agrees_with_direct_arithmetic_on_random_systems() {
     }
     assert!(compared > 5000, "only {compared} comparisons");
 }
+
+/// The plain-double shortcut for rule logs holds only when every term log is small (<= 16
+/// in magnitude): a tiny term log added to a large one is lost in a plain sum but decides the
+/// output. Rule 1 is `x1 is S and x2 is T`, rule 2 `x1 is S`, with Sugeno constants 1 and 0.
+/// `ln mu_S(-60) = -ln(1 + e^60) = -60` in doubles, and `mu_T(33.4) = 1 / (1 + e^-33.4)`,
+/// whose log is about -3.1e-15, less than half an ulp of 60 (3.6e-15): summed in plain
+/// doubles the two rules tie and the output is exactly 1/2. The wtaver output is
+/// `mu_S mu_T / (mu_S mu_T + mu_S) = 1 / (2 + e^-33.4)`, below 1/2 by about 8e-16.
+#[test]
+fn a_tiny_term_log_beside_a_large_one_is_not_rounded_away() {
+    use fuzzytrack_fis::{
+        AndMethod, FisDefinition, InputDef, MembershipFunction as M, OutputDef, RuleDef,
+    };
+    let sig = M::Sigmoid { a: 1.0, c: 0.0 };
+    let mut def = FisDefinition::new("tie", FisType::Sugeno)
+        .input(InputDef::new("x1", [-100.0, 100.0]).term("S", sig.clone()))
+        .input(InputDef::new("x2", [-100.0, 100.0]).term("T", sig))
+        .output(
+            OutputDef::new("z", [0.0, 1.0])
+                .term("one", M::Constant { value: 1.0 })
+                .term("zero", M::Constant { value: 0.0 }),
+        )
+        .rule(RuleDef::and(&[1, 1], &[1]))
+        .rule(RuleDef::and(&[1, 0], &[2]));
+    def.and_method = AndMethod::Prod;
+    def.defuzz_method = DefuzzMethod::Wtaver;
+    let want = 1.0 / (2.0 + (-33.4f64).exp());
+    assert!(
+        0.5 - want > 7e-16,
+        "the case must lie beyond rounding: {want}"
+    );
+    for path in [EvalPath::LogSpace, EvalPath::Direct] {
+        let fis = Fis::with_path(def.clone(), path).unwrap();
+        let mut data = fis.make_data();
+        let mut y = [0.0];
+        fis.evaluate(&mut data, &[-60.0, 33.4], &mut y);
+        assert!(
+            (y[0] - want).abs() <= 2e-16,
+            "{path:?}: {} vs {want} (off by {:e})",
+            y[0],
+            y[0] - want
+        );
+    }
+}

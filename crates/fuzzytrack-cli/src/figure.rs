@@ -9,6 +9,7 @@
 
 use anyhow::{Result, anyhow};
 use plotters::coord::Shift;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -220,21 +221,86 @@ pub fn category_label(names: &[String], x: f64) -> String {
     }
 }
 
-/// A log-axis tick label: only 1, 2 and 5 times a power of ten are written, so that the
-/// labels of a decade do not pile up; the others are blank.
+/// A log axis over `lo..hi` (both positive) with ticks of its own, from [`log_ticks`].
+///
+/// Plotters' log axis labels nothing below the first power of ten inside the range, and its
+/// light lines are spaced linearly (1.1, 1.2, ... 9.9 times a power of ten), which on a log
+/// scale piles them into a grey band at the top of each decade.
+pub fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    let (labelled, light) = log_ticks(lo, hi);
+    (lo..hi)
+        .log_scale()
+        .with_key_points(labelled)
+        .with_light_points(light)
+}
+
+/// The ticks of a log axis over `lo..hi`: (labelled, light).
+///
+/// The labelled ticks are the densest of these sets that has at least two and at most seven
+/// values in the range, each at least a twelfth of the axis from the next (so that labels
+/// never crowd): 1, 2, 3, ... 9 times the powers of ten; 1, 2, 3, 5 and 7 times them; 1, 2
+/// and 5 times them; the powers of ten; every other, third, ... power of ten. A range too
+/// narrow for any of them gets five evenly spaced values rounded to two digits. The light
+/// lines mark 1 to 9 times the powers of ten, over at most four decades.
+pub fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    if !(lo > 0.0 && hi > lo && hi.is_finite()) {
+        return (Vec::new(), Vec::new());
+    }
+    let span = (hi / lo).log10();
+    let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    let multiples = |mantissas: &[f64], every: i32| -> Vec<f64> {
+        (k0..=k1)
+            .filter(|k| k.rem_euclid(every) == 0)
+            .flat_map(|k| mantissas.iter().map(move |&m| times_pow10(m, k)))
+            .filter(|v| (lo..=hi).contains(v))
+            .collect()
+    };
+    let readable = |ticks: &[f64]| {
+        (2..=7).contains(&ticks.len())
+            && ticks
+                .windows(2)
+                .all(|w| (w[1] / w[0]).log10() >= span / 12.0)
+    };
+    let all: Vec<f64> = (1..10).map(f64::from).collect();
+    let light = if span <= 4.0 {
+        multiples(&all, 1)
+    } else {
+        Vec::new()
+    };
+    let sets: [&[f64]; 4] = [&all, &[1.0, 2.0, 3.0, 5.0, 7.0], &[1.0, 2.0, 5.0], &[1.0]];
+    let candidates = sets
+        .iter()
+        .map(|set| multiples(set, 1))
+        .chain((2..=(k1 - k0).max(2)).map(|every| multiples(&[1.0], every)));
+    for ticks in candidates {
+        if readable(&ticks) {
+            return (ticks, light);
+        }
+    }
+    let mut ticks: Vec<f64> = (0..5)
+        .map(|i| lo * (hi / lo).powf(0.1 + 0.2 * f64::from(i)))
+        .map(|v| format!("{v:.1e}").parse().unwrap_or(v))
+        .collect();
+    ticks.dedup();
+    (ticks, light)
+}
+
+/// `m 10^k`, as close to the decimal value as a double gets (`3 / 10` is 0.3, `3 * 0.1` is not).
+fn times_pow10(m: f64, k: i32) -> f64 {
+    if k >= 0 {
+        m * 10f64.powi(k)
+    } else {
+        m / 10f64.powi(-k)
+    }
+}
+
+/// A log-axis tick label, in its shortest form: 0.02, 5, 300, 1e-5.
 pub fn log_label(y: f64) -> String {
     if !(y.is_finite() && y > 0.0) {
         return String::new();
     }
-    let exp = y.log10().floor();
-    let mantissa = y / 10f64.powf(exp);
-    let near = |m: f64| (mantissa - m).abs() < 1e-6 * m;
-    if !(near(1.0) || near(2.0) || near(5.0) || near(10.0)) {
-        return String::new();
-    }
-    // The shortest form: 0.02, 5, 1e-4.
     let s = format!("{y}");
-    if s.len() <= 8 { s } else { format!("{y:e}") }
+    if s.len() <= 6 { s } else { format!("{y:e}") }
 }
 
 /// A number as a person writes it: 3 significant digits, plain for 1e-3..1e4, otherwise in
@@ -257,17 +323,48 @@ mod tests {
     use super::*;
 
     #[test]
-    fn log_labels_are_one_two_five() {
-        let shown: Vec<String> = [0.01, 0.02, 0.03, 0.05, 0.07, 0.1, 0.2, 0.3, 1.0, 5.0, 6.0]
+    fn log_labels_are_the_shortest_form() {
+        let shown: Vec<String> = [0.01, 0.3, 1.0, 5.0, 300.0, 1e-5, 2e6, f64::NAN, 0.0]
             .iter()
             .map(|&y| log_label(y))
             .collect();
         assert_eq!(
             shown,
-            [
-                "0.01", "0.02", "", "0.05", "", "0.1", "0.2", "", "1", "5", ""
-            ]
+            ["0.01", "0.3", "1", "5", "300", "1e-5", "2e6", "", ""]
         );
+    }
+
+    #[test]
+    fn log_ticks_label_below_the_first_power_of_ten_and_never_crowd() {
+        // 0.16 to 8.6 (1.73 decades): labels at 0.2, 0.5, 1, 2, 5, below the first power of
+        // ten too; 1, 2, ... 9 times the powers would crowd (8 and 9 are 0.05 decades apart,
+        // under a twelfth of 1.73), 1, 2, 3, 5, 7 times them make nine labels.
+        let (labelled, light) = log_ticks(0.16, 8.6);
+        assert_eq!(labelled, [0.2, 0.5, 1.0, 2.0, 5.0]);
+        // Light lines at 1 to 9 times the powers of ten, none beyond the range: log-spaced,
+        // no band.
+        assert_eq!(light[..3], [0.2, 0.3, 0.4]);
+        assert_eq!(light.last(), Some(&8.0));
+        assert_eq!(light.len(), 16); // 0.2 to 0.9, 1 to 8
+        // 0.046 to 1.3: not 0.1, 0.2, ..., 0.9, 1 (crowded at the top, as plotters draws
+        // them), but 0.05 to 1 in steps of 1, 2, 5.
+        assert_eq!(log_ticks(0.046, 1.3).0, [0.05, 0.1, 0.2, 0.5, 1.0]);
+        // Under a decade: every integer multiple when they keep their distance, else 1, 2, 3,
+        // 5, 7 (0.24 to 1.36: 0.9 and 1 are 0.046 decades apart, under a twelfth of 0.75).
+        assert_eq!(log_ticks(0.21, 0.69).0, [0.3, 0.4, 0.5, 0.6]);
+        assert_eq!(log_ticks(0.24, 1.36).0, [0.3, 0.5, 0.7, 1.0]);
+        assert_eq!(log_ticks(2.0, 9.5).0, [2.0, 3.0, 5.0, 7.0]);
+        // Many decades: the powers of ten, then every third when every other would make
+        // eight labels.
+        assert_eq!(log_ticks(1e-4, 2.0).0, [1e-4, 1e-3, 0.01, 0.1, 1.0]);
+        assert_eq!(
+            log_ticks(1e-12, 1e3).0,
+            [1e-12, 1e-9, 1e-6, 1e-3, 1.0, 1000.0]
+        );
+        assert!(log_ticks(1e-12, 1e3).1.is_empty());
+        // Too narrow for any multiple: five values across it, rounded to two digits.
+        assert_eq!(log_ticks(1.05, 1.8).0, [1.1, 1.2, 1.4, 1.5, 1.7]);
+        assert_eq!(log_ticks(-1.0, 1.0), (vec![], vec![]));
     }
 
     #[test]

@@ -22,7 +22,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::figure::{
-    Area, FONT, Mark, SHADE, category_label, chart_builder, color, err, log_label, number, stacked,
+    Area, FONT, Mark, SHADE, category_label, chart_builder, color, err, log_axis, log_label,
+    number, stacked,
 };
 use crate::report::RunResult;
 use fuzzytrack::sim::Channel;
@@ -444,7 +445,7 @@ pub fn bars(
         .collect();
     stacked(900, 470, 1, title, &entries, |panels| {
         let mut chart = chart_builder(&panels[0])
-            .build_cartesian_2d(-0.5f64..groups as f64 - 0.5, (lo..hi).log_scale())
+            .build_cartesian_2d(-0.5f64..groups as f64 - 0.5, log_axis(lo, hi))
             .map_err(err)?;
         chart
             .configure_mesh()

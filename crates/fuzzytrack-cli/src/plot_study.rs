@@ -16,7 +16,9 @@ use fuzzytrack::study::stats::percentile;
 use fuzzytrack::study::summary::{Record, Sensitivity};
 use plotters::prelude::*;
 
-use crate::figure::{Mark, category_label, chart_builder, color, err, log_label, stacked};
+use crate::figure::{
+    Mark, category_label, chart_builder, color, err, log_axis, log_label, stacked,
+};
 
 /// Log-axis range covering the positive finite values, with a margin.
 fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -85,7 +87,7 @@ pub fn boxes(
         for (j, panel) in panels.iter().enumerate().take(dof) {
             let mut chart = chart_builder(panel)
                 .caption(format!("joint {}", j + 1), ("sans-serif", 16))
-                .build_cartesian_2d(-0.5f64..nc as f64 - 0.5, (lo..hi).log_scale())
+                .build_cartesian_2d(-0.5f64..nc as f64 - 0.5, log_axis(lo, hi))
                 .map_err(err)?;
             chart
                 .configure_mesh()
@@ -208,7 +210,7 @@ pub fn sensitivity(s: &Sensitivity, dof: usize) -> Result<String> {
         for (j, panel) in panels.iter().enumerate().take(dof) {
             let mut chart = chart_builder(panel)
                 .caption(format!("joint {}", j + 1), ("sans-serif", 16))
-                .build_cartesian_2d(x0..x1, (lo..hi).log_scale())
+                .build_cartesian_2d(x0..x1, log_axis(lo, hi))
                 .map_err(err)?;
             let mut mesh = chart.configure_mesh();
             mesh.x_desc(s.param.as_str())

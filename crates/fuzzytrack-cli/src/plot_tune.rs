@@ -10,7 +10,7 @@ use fuzzytrack::tune::Status;
 use fuzzytrack::tune::search::{Record, best_so_far};
 use plotters::prelude::*;
 
-use crate::figure::{color, draw_legend, err};
+use crate::figure::{color, draw_legend, err, log_axis, log_label};
 
 fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
@@ -41,14 +41,14 @@ pub fn convergence(runs: &[(&str, &[Record])], objective: &str, title: &str) -> 
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(90)
-            .build_cartesian_2d(1f64..budget as f64, (lo..hi).log_scale())
+            .build_cartesian_2d(1f64..budget as f64, log_axis(lo, hi))
             .map_err(err)?;
         chart
             .configure_mesh()
             .x_desc("evaluations")
             .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc(format!("best feasible {objective}"))
-            .y_label_formatter(&|v| format!("{v:.2e}"))
+            .y_label_formatter(&|v| log_label(*v))
             .draw()
             .map_err(err)?;
         for (i, ((name, _), curve)) in runs.iter().zip(&curves).enumerate() {
@@ -108,14 +108,14 @@ pub fn convergence_one(
             .margin(15)
             .x_label_area_size(45)
             .y_label_area_size(90)
-            .build_cartesian_2d(1f64..budget as f64, (lo..hi).log_scale())
+            .build_cartesian_2d(1f64..budget as f64, log_axis(lo, hi))
             .map_err(err)?;
         chart
             .configure_mesh()
             .x_desc("evaluations")
             .x_label_formatter(&|v| format!("{v:.0}"))
             .y_desc(objective.to_owned())
-            .y_label_formatter(&|v| format!("{v:.2e}"))
+            .y_label_formatter(&|v| log_label(*v))
             .draw()
             .map_err(err)?;
         let c = color(index);

@@ -1,6 +1,6 @@
 //! The simulation's fixed-size fast path for the closed-form two-link arm (`TwoLink`, taken by
-//! the twin when the rig has no current or rotor states and no stick-slip friction) gives the
-//! same bits as the general path. The general path is forced by hiding the arm behind a model
+//! the twin when the rig has no current states and no stick-slip friction, with or without
+//! gear backlash) gives the same bits as the general path. The general path is forced by hiding the arm behind a model
 //! that does not say it is the closed form (`Hidden`, which delegates every other method).
 
 use fuzzytrack::control::Controller;
@@ -65,7 +65,9 @@ impl Dynamics for Hidden {
 
 /// The rigs the fast path serves: the paper's twin (DC motors, smooth friction, sensors), the
 /// idealised rig (no friction) and the textbook torque drives; with the paper's arm carrying a
-/// payload under gravity too, so that every term of the closed form is exercised.
+/// payload under gravity too, so that every term of the closed form is exercised; a trial of
+/// the robustness study (backlash in both gears, as in every trial of the study), and the
+/// paper's twin with backlash in one gear only (a rotor block with one rigid joint in it).
 fn scenarios() -> Vec<Scenario> {
     let textbook = include_str!("../../fuzzytrack-bench/scenarios/textbook.toml");
     let mut vertical = Scenario::paper();
@@ -75,41 +77,88 @@ fn scenarios() -> Vec<Scenario> {
     })
     .unwrap()
     .into();
+    let nominal = Scenario::builtin("robustness").unwrap();
+    let study = fuzzytrack::study::Study::new(&nominal, None, Default::default()).unwrap();
+    let trial = study.trial_scenario(3).unwrap().1;
+    let mut one_gear = Scenario::paper();
+    one_gear.name = "paper, backlash in gear 2".into();
+    set_backlash(&mut one_gear.rig, 1, 0.3_f64.to_radians());
     vec![
         Scenario::paper(),
         Scenario::paper().idealised(),
         Scenario::from_toml(textbook, "textbook").unwrap(),
         vertical,
+        trial,
+        one_gear,
     ]
+}
+
+fn set_backlash(rig: &mut RigParams, joint: usize, width: f64) {
+    match &mut rig.joints[joint].actuator {
+        fuzzytrack::rig::ActuatorParams::DcMotor { gear, .. } => gear.backlash = width,
+        fuzzytrack::rig::ActuatorParams::Torque(_) => panic!("a DC motor"),
+    }
 }
 
 fn planar2(s: &Scenario) -> Planar2 {
     *s.robot.as_planar2().expect("a closed-form arm")
 }
 
+/// The fast derivative against the general one at random states and drives, for the state
+/// length `N` of the fast path. Rotor angles are drawn within 0.02 rad of their joints, so
+/// that gears in contact on either side and in their gap all occur.
+fn compare_derivatives<const N: usize>(s: &Scenario) {
+    let plant = Plant::new(planar2(s), s.rig.clone()).unwrap();
+    let fast = plant.two_link().expect("the fast path applies");
+    assert_eq!(fast.state_len(), N, "{}", s.name);
+    assert_eq!(plant.layout().len, N, "{}", s.name);
+    let mut data = plant.make_data();
+    let mut dx = vec![0.0; N];
+    let mut fast_dx = [0.0; N];
+    let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+    let mut uniform = |scale: f64| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        scale * ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
+    };
+    let mut contact = [0_usize; 2];
+    for _ in 0..20_000 {
+        let mut x = [0.0; N];
+        for i in 0..4 {
+            x[i] = uniform(if i < 2 { 8.0 } else { 4.0 });
+        }
+        if N == 8 {
+            for i in 0..2 {
+                x[4 + i] = x[i] + uniform(0.04);
+                x[6 + i] = x[2 + i] + uniform(1.0);
+            }
+        }
+        let drive = [uniform(30.0), uniform(30.0)];
+        plant.derivative(&mut data, &drive, &x, &mut dx).unwrap();
+        fast.derivative(&drive, &x, &mut fast_dx).unwrap();
+        for i in 0..N {
+            assert_eq!(fast_dx[i].to_bits(), dx[i].to_bits(), "{} x {x:?}", s.name);
+        }
+        if N == 8 {
+            for i in 0..2 {
+                // A rotor in contact is pushed or held back by its gear.
+                contact[i] += usize::from(dx[6 + i] != dx[2 + i]);
+            }
+        }
+    }
+    if N == 8 {
+        assert!(contact.iter().any(|&c| c > 1000), "{}: {contact:?}", s.name);
+    }
+}
+
 #[test]
 fn the_fast_derivative_is_the_general_one_to_the_bit() {
     for s in scenarios() {
-        let plant = Plant::new(planar2(&s), s.rig.clone()).unwrap();
-        let fast = plant.two_link().expect("the fast path applies");
-        let mut data = plant.make_data();
-        let mut dx = vec![0.0; 4];
-        let mut fast_dx = [0.0; 4];
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut uniform = |scale: f64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            scale * ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5)
-        };
-        for _ in 0..20_000 {
-            let x = [uniform(8.0), uniform(8.0), uniform(4.0), uniform(4.0)];
-            let drive = [uniform(30.0), uniform(30.0)];
-            plant.derivative(&mut data, &drive, &x, &mut dx).unwrap();
-            fast.derivative(&drive, &x, &mut fast_dx).unwrap();
-            for i in 0..4 {
-                assert_eq!(fast_dx[i].to_bits(), dx[i].to_bits(), "{} x {x:?}", s.name);
-            }
+        match Plant::new(planar2(&s), s.rig.clone()).unwrap().layout().len {
+            4 => compare_derivatives::<4>(&s),
+            8 => compare_derivatives::<8>(&s),
+            other => panic!("{}: state length {other}", s.name),
         }
     }
 }
@@ -117,11 +166,26 @@ fn the_fast_derivative_is_the_general_one_to_the_bit() {
 #[test]
 fn the_fast_path_is_not_taken_where_it_does_not_apply() {
     let s = Scenario::paper();
-    let mut rig: RigParams = s.rig.clone();
-    if let fuzzytrack::rig::ActuatorParams::DcMotor { gear, .. } = &mut rig.joints[0].actuator {
-        gear.backlash = 0.002;
+    let mut inductance: RigParams = s.rig.clone();
+    if let fuzzytrack::rig::ActuatorParams::DcMotor { motor, .. } =
+        &mut inductance.joints[0].actuator
+    {
+        motor.inductance = 1e-3;
     }
-    assert!(Plant::new(planar2(&s), rig).unwrap().two_link().is_none());
+    assert!(
+        Plant::new(planar2(&s), inductance)
+            .unwrap()
+            .two_link()
+            .is_none()
+    );
+    let mut stick_slip = s.rig.clone();
+    stick_slip.joints[1].friction.model = fuzzytrack::rig::FrictionModel::StickSlip;
+    assert!(
+        Plant::new(planar2(&s), stick_slip)
+            .unwrap()
+            .two_link()
+            .is_none()
+    );
     assert!(
         Plant::new(Hidden(planar2(&s)), s.rig.clone())
             .unwrap()

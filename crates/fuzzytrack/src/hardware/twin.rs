@@ -20,11 +20,12 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::{Applied, Hardware, HardwareError, Reading, Report, Sample};
 use crate::error::{ParamError, check};
-use crate::model::Dynamics;
+use crate::model::{Dynamics, DynamicsError};
 use crate::rig::{ActuatorParams, DifferentiatorState, RigParams};
 use crate::sim::integrator::rk4_step;
 use crate::sim::{
     DivergenceCause, InitialState, Integrator, IntegratorWorkspace, Plant, PlantData, SimConfig,
+    TwoLink,
 };
 
 /// The digital twin of the robot on its rig.
@@ -109,22 +110,20 @@ impl<D: Dynamics> Twin<D> {
         let dt = cfg.period;
         let h = dt / cfg.substeps as f64;
         if let (Some(fast), Integrator::Rk4) = (self.plant.two_link(), cfg.integrator) {
-            // The paper's arm on a rig without current or rotor states: the same steps on a
-            // fixed-size state (the same bits, see `TwoLink`).
+            // The paper's arm on a rig without current states: the same steps on a fixed-size
+            // state (the same bits, see `TwoLink`).
             let drive = [self.drive[0], self.drive[1]];
-            let mut x = [self.x[0], self.x[1], self.x[2], self.x[3]];
-            for _ in 0..cfg.substeps {
-                let step = rk4_step(h, &mut x, |x, dx| fast.derivative(&drive, x, dx));
-                if step.is_err() {
-                    self.x.copy_from_slice(&x);
-                    return Err(HardwareError::Diverged {
-                        time: t + dt,
-                        joint: 0,
-                        cause: DivergenceCause::SingularMassMatrix,
-                    });
-                }
+            let steps = match fast.state_len() {
+                4 => fast_steps::<4>(fast, &drive, h, cfg.substeps, &mut self.x),
+                _ => fast_steps::<8>(fast, &drive, h, cfg.substeps, &mut self.x),
+            };
+            if steps.is_err() {
+                return Err(HardwareError::Diverged {
+                    time: t + dt,
+                    joint: 0,
+                    cause: DivergenceCause::SingularMassMatrix,
+                });
             }
-            self.x.copy_from_slice(&x);
             return self.check(t + dt);
         }
         let (plant, data, drive) = (&self.plant, &mut self.data, &self.drive);
@@ -274,6 +273,29 @@ impl<D: Dynamics> Hardware for Twin<D> {
 
     /// A simulated plant needs nothing to be left safe.
     fn deactivate(&mut self, _safe: &[f64]) {}
+}
+
+/// `substeps` RK4 steps of length `h` of the two-link fast path on the state `x` of length
+/// `N`, held in a fixed-size array meanwhile. On an error `x` holds the state before the
+/// failed step, as on the general path.
+#[inline]
+fn fast_steps<const N: usize>(
+    fast: &TwoLink,
+    drive: &[f64; 2],
+    h: f64,
+    substeps: usize,
+    x: &mut [f64],
+) -> Result<(), DynamicsError> {
+    let mut state: [f64; N] = x.try_into().expect("the fast path's state length");
+    let mut result = Ok(());
+    for _ in 0..substeps {
+        result = rk4_step(h, &mut state, |x, dx| fast.derivative(drive, x, dx));
+        if result.is_err() {
+            break;
+        }
+    }
+    x.copy_from_slice(&state);
+    result
 }
 
 /// Rejects settings whose integration step cannot resolve the rig's fastest dynamics: the

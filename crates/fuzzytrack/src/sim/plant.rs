@@ -69,42 +69,89 @@ impl StateLayout {
     }
 }
 
-/// The fast path of [`Plant::derivative`] for the common case of the paper's rig: the
-/// closed-form two-link arm, each joint a torque drive or a DC motor with quasi-static current
-/// behind a rigid gear, smooth or no friction. The state is `[q1, q2, qd1, qd2]` in a fixed-size
-/// array, and the arithmetic is that of the general path, operation for operation, so the
-/// results are the same to the bit (`tests/sim_fast_path.rs`).
+/// The fast path of [`Plant::derivative`] for the paper's rig and the robustness study's
+/// variations of it: the closed-form two-link arm, each joint a torque drive, a DC motor with
+/// quasi-static current behind a rigid gear, or the same motor behind a gear with backlash
+/// (its rotor a body of its own), smooth or no friction. The state is a fixed-size array:
+/// `[q1, q2, qd1, qd2]` (`N = 4`) or, when some gear has backlash, `[q | qd | theta | theta_d]`
+/// (`N = 8`, the layout of [`StateLayout`] without a current block). The arithmetic is that of
+/// the general path, operation for operation, so the results are the same to the bit
+/// (`tests/sim_fast_path.rs`).
 #[derive(Debug, Clone)]
 pub struct TwoLink {
     arm: Planar2,
-    /// Per joint, `tau = k_v v - k_w qd` for a DC motor, `None` for a torque drive (`tau = v`).
-    motor: [Option<(f64, f64)>; 2],
+    drives: [TwoLinkDrive; 2],
     armature: [f64; 2],
     friction: [Option<FrictionParams>; 2],
+    /// State length: 4, or 8 with the rotor block.
+    len: usize,
+}
+
+/// What turns a joint's held drive output into joint torque on the fast path.
+#[derive(Debug, Clone, Copy)]
+enum TwoLinkDrive {
+    /// A torque drive: `tau = v`.
+    Torque,
+    /// A DC motor behind a rigid gear, quasi-static current: `tau = k_v v - k_w qd`.
+    Motor { k_v: f64, k_w: f64 },
+    /// A DC motor behind a gear with backlash, quasi-static current (see [`crate::rig::gear`]).
+    Backlash {
+        motor: crate::rig::DcMotorParams,
+        gear: crate::rig::GearParams,
+        /// `N K_t` [N m/A at the joint].
+        torque_per_amp: f64,
+        /// `N² J_m` [kg m²].
+        rotor_inertia: f64,
+    },
 }
 
 impl TwoLink {
-    /// `dx = f(x)` under the held drive outputs `drive`, as [`Plant::derivative`]. Does not
-    /// allocate.
+    /// State length of this path: 4, or 8 when some gear has backlash.
+    #[must_use]
+    pub fn state_len(&self) -> usize {
+        self.len
+    }
+
+    /// `dx = f(x)` under the held drive outputs `drive`, as [`Plant::derivative`], for the
+    /// state length `N` = [`TwoLink::state_len`]. Does not allocate.
     ///
     /// # Errors
     /// [`DynamicsError`] when the mass matrix is not positive definite (non-finite state).
+    ///
+    /// # Panics
+    /// If `N` is not [`TwoLink::state_len`].
     #[inline]
-    pub fn derivative(
+    pub fn derivative<const N: usize>(
         &self,
         drive: &[f64; 2],
-        x: &[f64; 4],
-        dx: &mut [f64; 4],
+        x: &[f64; N],
+        dx: &mut [f64; N],
     ) -> Result<(), DynamicsError> {
-        let (q, qd) = (&x[..2], &x[2..]);
+        assert_eq!(N, self.len, "state length of the two-link fast path");
+        let (q, qd) = ([x[0], x[1]], [x[2], x[3]]);
         let mut rhs = [0.0; 2];
         for i in 0..2 {
-            rhs[i] = match self.motor[i] {
-                Some((k_v, k_w)) => k_v * drive[i] - k_w * qd[i],
-                None => drive[i],
+            rhs[i] = match &self.drives[i] {
+                TwoLinkDrive::Torque => drive[i],
+                TwoLinkDrive::Motor { k_v, k_w } => k_v * drive[i] - k_w * qd[i],
+                TwoLinkDrive::Backlash {
+                    motor,
+                    gear,
+                    torque_per_amp,
+                    rotor_inertia,
+                } => {
+                    // Plant::actuator_torque, with the rotor block at 4.
+                    let (theta, w) = (x[4 + i], x[6 + i]);
+                    let current = motor.static_current(drive[i], gear.ratio * w);
+                    let tau_m = torque_per_amp * current;
+                    let tau_c = gear.coupling_torque(theta, w, q[i], qd[i]);
+                    dx[4 + i] = w;
+                    dx[6 + i] = (tau_m - tau_c) / rotor_inertia;
+                    tau_c
+                }
             };
         }
-        let ((m11, m12, m22), (b1, b2)) = self.arm.mass_and_bias(q, qd);
+        let ((m11, m12, m22), (b1, b2)) = self.arm.mass_and_bias(&q, &qd);
         let bias = [b1, b2];
         let (a11, a22) = (m11 + self.armature[0], m22 + self.armature[1]);
         for i in 0..2 {
@@ -113,8 +160,17 @@ impl TwoLink {
                 rhs[i] -= f.torque(qd[i]);
             }
         }
-        let [b1, b2] = solve_2x2(a11, m12, a22, rhs)?;
-        *dx = [qd[0], qd[1], b1, b2];
+        let qdd = solve_2x2(a11, m12, a22, rhs)?;
+        dx[..4].copy_from_slice(&[qd[0], qd[1], qdd[0], qdd[1]]);
+        if N == 8 {
+            // Rotor slots of rigid-gear joints follow their joint.
+            for i in 0..2 {
+                if !matches!(self.drives[i], TwoLinkDrive::Backlash { .. }) {
+                    dx[4 + i] = qd[i];
+                    dx[6 + i] = qdd[i];
+                }
+            }
+        }
         Ok(())
     }
 }
@@ -184,19 +240,32 @@ impl<D: Dynamics> Plant<D> {
         let friction: Vec<bool> = rig.joints.iter().map(|j| !j.friction.is_none()).collect();
         let two_link = robot
             .as_planar2()
-            .filter(|_| layout.len == 4 && !stick_slip)
+            .filter(|_| layout.current.is_none() && !stick_slip)
             .and_then(|arm| {
-                let motor = |i: usize| match (&rig.joints[i].actuator, static_motor[i]) {
-                    (ActuatorParams::Torque(_), _) => Some(None),
-                    (ActuatorParams::DcMotor { .. }, Some(k)) => Some(Some(k)),
+                let drive = |i: usize| match (&rig.joints[i].actuator, static_motor[i]) {
+                    (ActuatorParams::Torque(_), _) => Some(TwoLinkDrive::Torque),
+                    (ActuatorParams::DcMotor { .. }, Some((k_v, k_w))) => {
+                        Some(TwoLinkDrive::Motor { k_v, k_w })
+                    }
+                    (ActuatorParams::DcMotor { motor, gear, .. }, None)
+                        if gear.backlash > 0.0 && motor.inductance == 0.0 =>
+                    {
+                        Some(TwoLinkDrive::Backlash {
+                            motor: *motor,
+                            gear: *gear,
+                            torque_per_amp: gear.ratio * motor.torque_constant,
+                            rotor_inertia: gear.reflected_inertia(motor.rotor_inertia),
+                        })
+                    }
                     (ActuatorParams::DcMotor { .. }, None) => None,
                 };
                 let friction = |i: usize| friction[i].then_some(rig.joints[i].friction);
                 Some(TwoLink {
                     arm: *arm,
-                    motor: [motor(0)?, motor(1)?],
+                    drives: [drive(0)?, drive(1)?],
                     armature: [armature[0], armature[1]],
                     friction: [friction(0), friction(1)],
+                    len: layout.len,
                 })
             });
         Ok(Self {
@@ -212,7 +281,7 @@ impl<D: Dynamics> Plant<D> {
     }
 
     /// The fixed-size fast path of [`Plant::derivative`], if this plant is the closed-form
-    /// two-link arm on a rig without current or rotor states and without stick-slip friction.
+    /// two-link arm on a rig without current states and without stick-slip friction.
     pub fn two_link(&self) -> Option<&TwoLink> {
         self.two_link.as_ref()
     }

@@ -125,8 +125,8 @@ fn compare_derivatives<const N: usize>(s: &Scenario) {
     let mut contact = [0_usize; 2];
     for _ in 0..20_000 {
         let mut x = [0.0; N];
-        for i in 0..4 {
-            x[i] = uniform(if i < 2 { 8.0 } else { 4.0 });
+        for (i, xi) in x.iter_mut().take(4).enumerate() {
+            *xi = uniform(if i < 2 { 8.0 } else { 4.0 });
         }
         if N == 8 {
             for i in 0..2 {

@@ -167,6 +167,19 @@ fn bad_axes_and_origins() {
         ),
         "/robot/joint[@name='joint2']/origin/@xyz",
     );
+    // The messages quote the three numbers as written.
+    let message = |text: &str| {
+        urdf::from_str_with(text, "case.urdf", &UrdfOptions::default())
+            .unwrap_err()
+            .to_string()
+    };
+    let m = message(&edit(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 0 0"/>"#));
+    assert!(m.contains("/axis/@xyz = 0 0 0: "), "{m}");
+    let m = message(&edit(
+        r#"<origin xyz="0.2 0 0" rpy="0 0 0"/>"#,
+        r#"<origin xyz="0.2 inf 0" rpy="0 0 0"/>"#,
+    ));
+    assert!(m.contains("/origin/@xyz = 0.2 inf 0: "), "{m}");
 }
 
 #[test]

@@ -58,6 +58,15 @@ fn a_good_description_builds() {
 }
 
 #[test]
+fn a_robot_names_its_joints_base_first() {
+    use fuzzytrack::model::Robot;
+    let robot = Robot::from(Chain::new(good()).unwrap());
+    assert_eq!(robot.joint_names(), ["shoulder", "slide"]);
+    let planar = fuzzytrack::model::load::load("planar2", None).unwrap();
+    assert_eq!(planar.joint_names(), ["joint1", "joint2"]);
+}
+
+#[test]
 fn rejects_bad_links() {
     let mut p = good();
     p.links[1].mass = -0.5;
@@ -123,6 +132,20 @@ fn rejects_bad_joints() {
     p.joints[1].limits.lower = 1.0;
     p.joints[1].limits.upper = 0.0;
     expect(p, "joint[slide].limits.lower");
+    // Velocity and effort limits: NaN and negative values are both refused (+inf is "none").
+    let mut p = good();
+    p.joints[0].limits.velocity = -2.0;
+    expect(p, "joint[shoulder].limits.velocity");
+    let mut p = good();
+    p.joints[1].limits.effort = f64::NAN;
+    expect(p, "joint[slide].limits.effort");
+    let mut p = good();
+    p.joints[1].limits.effort = -1e-3;
+    expect(p, "joint[slide].limits.effort");
+    let mut p = good();
+    p.joints[0].limits.velocity = f64::INFINITY;
+    p.joints[1].limits.effort = 0.0;
+    assert!(Chain::new(p).is_ok());
     let mut p = good();
     p.joints[1].origin.rot = Matrix3::identity() * 2.0;
     expect(p, "joint[slide].origin.rot");

@@ -175,3 +175,44 @@ fn rk4_is_fourth_order_on_the_arm() {
         / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
     assert!((order - 4.0).abs() < 0.3, "observed order {order}");
 }
+
+/// `load("planar2", gravity)`: the closed form lives in the x-y plane with gravity along -y,
+/// so only `(0, -g, 0)` with `g >= 0` is accepted, and it sets the arm's gravity: the torques
+/// are linear in `g`, so `(0, -19.62, 0)` doubles those of `(0, -9.81, 0)`, and the paper's
+/// arm (horizontal, Table 2: `g = 0`) has none.
+#[test]
+fn planar2_accepts_only_gravity_along_minus_y() {
+    use fuzzytrack::model::load::{RobotLoadError, load};
+    use nalgebra::Vector3;
+    for bad in [
+        Vector3::new(0.5, -9.81, 0.0),
+        Vector3::new(0.0, -9.81, 0.5),
+        Vector3::new(0.0, 1.0, 0.0),
+    ] {
+        assert!(
+            matches!(
+                load("planar2", Some(bad)),
+                Err(RobotLoadError::PlanarGravity)
+            ),
+            "{bad:?}"
+        );
+    }
+    let torques = |g: Option<Vector3<f64>>| {
+        let robot = load("planar2", g).unwrap();
+        let mut data = robot.make_data();
+        let mut tau = [0.0; 2];
+        robot.gravity(&mut data, &[0.4, -0.9], &mut tau);
+        tau
+    };
+    let earth = torques(Some(Vector3::new(0.0, -9.81, 0.0)));
+    let double = torques(Some(Vector3::new(0.0, -19.62, 0.0)));
+    assert!(earth.iter().all(|t| t.abs() > 1e-3), "{earth:?}");
+    for j in 0..2 {
+        assert!(
+            (double[j] - 2.0 * earth[j]).abs() <= 1e-12 * earth[j].abs(),
+            "{double:?} vs {earth:?}"
+        );
+    }
+    assert_eq!(Planar2Params::PAPER.gravity, 0.0);
+    assert_eq!(torques(None), [0.0, 0.0]);
+}

@@ -374,6 +374,16 @@ fn stribeck_curve_by_hand() {
     };
     assert!(flat.validate().is_ok());
     close(flat.torque(0.01), 1.0 * (10.0f64).tanh() + 0.001, 1e-12);
+    // At rest it is 0 (not 0/0 from the unused v_s = 0).
+    assert_eq!(flat.torque(0.0), 0.0);
+    assert_eq!(
+        FrictionParams {
+            model: FrictionModel::StickSlip,
+            ..flat
+        }
+        .torque(0.0),
+        0.0
+    );
     // Viscous only: linear, no smoothing width needed.
     let viscous = FrictionParams {
         coulomb: 0.0,

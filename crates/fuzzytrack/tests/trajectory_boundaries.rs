@@ -2,12 +2,15 @@
 //! differences, and they hold after the end time. The paper's cubic is `1.35 t² - 0.09 t³`
 //! degrees.
 
-use fuzzytrack::trajectory::{Cubic, JointTrajectory, Lspb, Quintic, Sinusoid, quintic::Boundary};
+use fuzzytrack::trajectory::{
+    Cubic, Fourier, JointTrajectory, Lspb, Quintic, Sinusoid, quintic::Boundary,
+};
 
 const TOL: f64 = 1e-12;
 
 fn fd_check(traj: &JointTrajectory, t_end: f64) {
     let h = 1e-6;
+    let mut checked = 0;
     for k in 1..200 {
         let t = t_end * f64::from(k) / 200.0;
         let (a, b, s) = (traj.sample(t - h), traj.sample(t + h), traj.sample(t));
@@ -18,15 +21,22 @@ fn fd_check(traj: &JointTrajectory, t_end: f64) {
             "{traj:?} t={t}: qd {} vs fd {vel}",
             s.qd
         );
-        // Acceleration of an LSPB jumps at the blend ends; skip samples next to a jump.
-        if (b.qdd - a.qdd).abs() < 1e-9 {
+        // Acceleration of an LSPB jumps at the blend ends; skip samples next to a jump. A
+        // smooth acceleration moves by about jerk * 2h (a few 1e-6 here) across the stencil,
+        // a jump by the blend acceleration (0.01 and more).
+        if (b.qdd - a.qdd).abs() < 1e-3 {
             assert!(
                 (acc - s.qdd).abs() < 1e-5,
                 "{traj:?} t={t}: qdd {} vs fd {acc}",
                 s.qdd
             );
+            checked += 1;
         }
     }
+    assert!(
+        checked >= 195,
+        "{traj:?}: qdd checked at {checked} of 199 points"
+    );
 }
 
 fn hold_check(traj: &JointTrajectory, t_end: f64, q_end: f64) {
@@ -83,6 +93,14 @@ fn quintic_meets_its_boundary_conditions() {
     assert!((s1.qdd - end.qdd).abs() < 1e-10);
     let j = JointTrajectory::Quintic(c);
     fd_check(&j, 2.0);
+    // Rest to rest over h = 1 in T = 2: the textbook a3 = 10 h / T^3, a4 = -15 h / T^4,
+    // a5 = 6 h / T^5 (q = sum a_k t^k), the lower ones 0.
+    let rest = Boundary::default();
+    let up = Quintic::new(rest, Boundary { q: 1.0, ..rest }, 2.0).unwrap();
+    let want = [0.0, 0.0, 0.0, 1.25, -0.9375, 0.1875];
+    for (k, (a, w)) in up.coefficients().iter().zip(want).enumerate() {
+        assert!((a - w).abs() < TOL, "a{k} = {a}, wanted {w}");
+    }
     hold_check(&j, 2.0, end.q);
 }
 
@@ -110,6 +128,10 @@ fn lspb_blends_and_cruises() {
     assert!(Lspb::new(0.0, 1.0, 0.25, 10.0).is_err(), "beyond bang-bang");
     let f = Lspb::with_blend_fraction(0.0, -2.0, 0.25, 4.0).unwrap();
     assert!((f.blend_time() - 1.0).abs() < TOL);
+    // h = V (T - tb): V = -2 / (4 - 1), the cruise speed of the sampled reference too.
+    assert!((f.velocity() + 2.0 / 3.0).abs() < TOL);
+    assert!((f.sample(2.0).qd + 2.0 / 3.0).abs() < TOL);
+    assert!((Lspb::new(0.0, 1.0, -0.15, 10.0).unwrap().velocity() - 0.15).abs() < TOL);
 }
 
 #[test]
@@ -119,4 +141,43 @@ fn sinusoid_has_exact_derivatives_and_holds() {
     fd_check(&j, 6.0);
     let at_end = 0.1 + 0.5 * (std::f64::consts::TAU * 0.25 * 6.0 + 0.3).sin();
     hold_check(&j, 6.0, at_end);
+    // At t = 1 s the phase is w t + 0.3 = pi/2 + 0.3 (w = pi/2): q = 0.1 + 0.5 cos 0.3,
+    // qd = -0.5 w sin 0.3, qdd = -0.5 w^2 cos 0.3.
+    let w = std::f64::consts::FRAC_PI_2;
+    let at = j.sample(1.0);
+    assert!((at.q - (0.1 + 0.5 * 0.3f64.cos())).abs() < TOL, "{at:?}");
+    assert!((at.qd + 0.5 * w * 0.3f64.sin()).abs() < TOL, "{at:?}");
+    assert!((at.qdd + 0.5 * w * w * 0.3f64.cos()).abs() < TOL, "{at:?}");
+}
+
+/// A Fourier series `q = c + a sin(w t) + b cos(w t)` (one harmonic, `w = 2 pi f`), at rest
+/// before its start and after its end: values by hand at a quarter and an eighth of a period.
+#[test]
+fn fourier_series_by_hand_and_at_rest_outside() {
+    let (c, a, b, f, dur) = (0.3, 0.5, 0.2, 0.25, 8.0);
+    let fs = Fourier::new(c, vec![a], vec![b], f, dur).unwrap();
+    let w = std::f64::consts::TAU * f;
+    // t = 1 s is a quarter period: sin = 1, cos = 0.
+    let s = fs.sample(1.0);
+    assert!((s.q - (c + a)).abs() < 1e-12, "{s:?}");
+    assert!((s.qd - (-w * b)).abs() < 1e-12, "{s:?}");
+    assert!((s.qdd - (-w * w * a)).abs() < 1e-12, "{s:?}");
+    // t = 0.5 s, an eighth: sin = cos = 1/sqrt(2).
+    let h = std::f64::consts::FRAC_1_SQRT_2;
+    let s = fs.sample(0.5);
+    assert!((s.q - (c + (a + b) * h)).abs() < 1e-12, "{s:?}");
+    assert!((s.qd - w * (a - b) * h).abs() < 1e-12, "{s:?}");
+    // Before the start it holds q(0) = c + b, at rest; after the end q(T) (T = 2 periods).
+    for t in [-1.0, 0.0] {
+        let s = fs.sample(t);
+        assert!(
+            (s.q - (c + b)).abs() < 1e-12 && s.qd == 0.0 && s.qdd == 0.0,
+            "{t}: {s:?}"
+        );
+    }
+    let s = fs.sample(9.0);
+    assert!(
+        (s.q - (c + b)).abs() < 1e-12 && s.qd == 0.0 && s.qdd == 0.0,
+        "{s:?}"
+    );
 }

@@ -34,8 +34,10 @@ pub struct ControlArgs {
     /// Name of the controller in the scenario (case-insensitive), e.g. FLC.
     #[arg(long, short)]
     pub controller: String,
-    /// The rig: `twin` (the scenario's digital twin paced by the wall clock) or
-    /// `udp://HOST:PORT` (a plant speaking docs/protocol.md, e.g. `fuzzytrack rig serve`).
+    /// The rig: `twin` (the scenario's digital twin paced by the wall clock),
+    /// `udp://HOST:PORT` (a plant speaking docs/protocol.md, e.g. `fuzzytrack rig serve`) or
+    /// `comedi` / `comedi:DEVICE` (a DAQ card wired as the scenario's [daq] says, through
+    /// comedilib; DEVICE replaces daq.device; a build with `--features comedi`).
     #[arg(long, default_value = "twin", value_name = "RIG")]
     pub rig: String,
     /// File holding the shared key for a UDP rig (or set FUZZYTRACK_KEY); required for any
@@ -115,6 +117,9 @@ fn scenario(a: &ControlArgs) -> Result<Scenario, CliError> {
 /// The hardware named by `--rig`.
 fn hardware(a: &ControlArgs, s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliError> {
     let rig = a.rig.as_str();
+    if rig == "comedi" || rig.starts_with("comedi:") {
+        return comedi_rig(rig.strip_prefix("comedi:"), s);
+    }
     if let Some(addr) = rig.strip_prefix("udp://") {
         let plant = std::net::ToSocketAddrs::to_socket_addrs(addr)
             .ok()
@@ -150,9 +155,47 @@ fn hardware(a: &ControlArgs, s: &Scenario) -> Result<Box<dyn Hardware + Send>, C
             .map_err(|e| bad(format!("{}: {e}", s.origin)))?,
         )),
         other => Err(bad(format!(
-            "--rig {other}: unknown rig (twin, or udp://HOST:PORT)"
+            "--rig {other}: unknown rig (twin, udp://HOST:PORT, comedi or comedi:DEVICE)"
         ))),
     }
+}
+
+/// The arm behind a Comedi card, wired as the scenario's `[daq]` says; `device` replaces
+/// `daq.device`.
+#[cfg(feature = "comedi")]
+fn comedi_rig(device: Option<&str>, s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliError> {
+    use fuzzytrack::hardware::daq::DaqRig;
+    use fuzzytrack::hardware::daq::comedilib::Comedilib;
+    let Some(mut config) = s.daq.clone() else {
+        return Err(bad(format!(
+            "--rig comedi: {} has no [daq] section saying how the card is wired (see \
+             scenarios/paper-pcidas6014.toml)",
+            s.origin
+        )));
+    };
+    if let Some(d) = device {
+        if d.is_empty() {
+            return Err(bad(
+                "--rig comedi:: a device file after the colon, e.g. comedi:/dev/comedi0".into(),
+            ));
+        }
+        d.clone_into(&mut config.device);
+    }
+    let velocity = s.rig.joints.iter().map(|j| j.velocity).collect();
+    let rig = DaqRig::new(config, velocity, s.sim.period, Comedilib::new())
+        .map_err(|e| bad(format!("{}: {e}", s.origin)))?;
+    Ok(Box::new(rig))
+}
+
+/// Without the `comedi` feature: how to get it.
+#[cfg(not(feature = "comedi"))]
+fn comedi_rig(_device: Option<&str>, _s: &Scenario) -> Result<Box<dyn Hardware + Send>, CliError> {
+    Err(bad(
+        "--rig comedi: this fuzzytrack was built without the Comedi backend; install \
+         comedilib (Debian: apt-get install libcomedi-dev) and build with `cargo install \
+         --path crates/fuzzytrack-cli --features comedi`"
+            .into(),
+    ))
 }
 
 /// What the control thread hands back.

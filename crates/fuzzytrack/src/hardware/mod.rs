@@ -23,7 +23,10 @@
 //!   period per `write`. It is what `fuzzytrack compare`, `run` and `sweep` run.
 //! - [`udp::UdpRig`]: a plant across UDP (`docs/protocol.md`), such as the twin served by
 //!   `fuzzytrack rig serve` ([`udp::server`]) or a simulator of your own.
+//! - [`daq::DaqRig`]: the arm behind a data-acquisition card (the paper's PCI-DAS6014 through
+//!   comedilib, [`daq::comedilib`] with the feature `comedi`).
 
+pub mod daq;
 pub mod twin;
 pub mod udp;
 
@@ -174,7 +177,14 @@ impl std::fmt::Display for Fault {
             }
             Self::Plant { bits } => write!(f, "the plant reported a fault (bits {bits:#010x})"),
             Self::Io { kind } => write!(f, "I/O error: {kind}"),
-            Self::Device { code } => write!(f, "device error {code}"),
+            Self::Device { code } => {
+                write!(f, "device error {code}")?;
+                // Below 0x1000 a driver's error number is the system's errno.
+                if (1..0x1000).contains(code) {
+                    write!(f, " ({})", std::io::Error::from_raw_os_error(*code))?;
+                }
+                Ok(())
+            }
         }
     }
 }

@@ -222,6 +222,13 @@ pub const ROOT: Section = Section {
             "the safety supervisor's limits (keys in scenario/safety.rs)",
         ),
         opt(
+            "daq",
+            Ty::Any,
+            "",
+            "none (no card)",
+            "how a DAQ card is wired to the arm, for `control --rig comedi` (keys in scenario/daq.rs)",
+        ),
+        opt(
             "tune",
             Ty::Any,
             "",

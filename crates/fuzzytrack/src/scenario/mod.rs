@@ -19,6 +19,7 @@
 //! [metrics]       window_start, window_end, settling_fraction, settling_floor_deg, settling_hold
 //! [[controller]]  kind = "pd" | "flc" | "ctc" | "smc", gains, name
 //! [safety]        optional: the safety supervisor's limits (see [`safety`])
+//! [daq]           optional: how a DAQ card is wired to the arm (see [`daq`])
 //! ```
 //!
 //! Loading checks, in order: TOML syntax (with line and column), non-finite numbers (`nan`,
@@ -31,6 +32,7 @@
 mod build;
 pub mod check;
 mod controller;
+pub mod daq;
 pub mod keys;
 mod merge;
 mod named;
@@ -187,6 +189,8 @@ pub struct Scenario {
     pub tune: Option<toml::Table>,
     /// The safety supervisor's limits (`[safety]`; nothing checked when absent).
     pub safety: SafetyConfig,
+    /// How a DAQ card is wired to the arm (`[daq]`), for `control --rig comedi`.
+    pub daq: Option<crate::hardware::daq::DaqConfig>,
 }
 
 impl Scenario {
@@ -288,6 +292,7 @@ impl Scenario {
         let safety = safety::build(file.safety.as_ref(), dof)
             .map_err(&mut broken)
             .ok();
+        let daq = daq::build(file.daq.as_ref(), dof).map_err(&mut broken).ok();
         // Each joint's hardware on its own, so that every joint's problem is found.
         if let (Some(sim), Some(rig)) = (&sim, &rig) {
             for (i, j) in rig.joints.iter().enumerate() {
@@ -304,7 +309,17 @@ impl Scenario {
             Some(metrics),
             Some(controllers),
             Some(safety),
-        ) = (sim, rig, trajectory, initial, metrics, controllers, safety)
+            Some(daq),
+        ) = (
+            sim,
+            rig,
+            trajectory,
+            initial,
+            metrics,
+            controllers,
+            safety,
+            daq,
+        )
         else {
             check::dedupe(&mut problems);
             return Err(fail(problems));
@@ -345,6 +360,7 @@ impl Scenario {
             study: file.study,
             tune: file.tune,
             safety,
+            daq,
         })
     }
 

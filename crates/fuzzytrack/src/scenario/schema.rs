@@ -145,6 +145,9 @@ pub struct ScenarioFile {
     /// The safety supervisor's limits (see `scenario::safety`); absent: nothing checked.
     #[serde(default)]
     pub safety: Option<super::safety::SafetySection>,
+    /// How a DAQ card is wired to the arm (see `scenario::daq`); absent: no card.
+    #[serde(default)]
+    pub daq: Option<super::daq::DaqSection>,
 }
 
 /// `[scenario]`

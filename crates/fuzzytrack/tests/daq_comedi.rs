@@ -10,7 +10,7 @@
 //! builds the double with the system's C compiler (`$CC`, default `cc`) and runs itself again
 //! with it preloaded; the card's state is global, so the tests run one after the other.
 
-use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_ulong, c_void};
+use std::ffi::{CString, c_char, c_int, c_uint, c_ulong, c_void};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::sync::OnceLock;
@@ -55,10 +55,11 @@ fn card() -> &'static Card {
     CARD.get_or_init(|| {
         macro_rules! f {
             ($name:literal) => {
-                // SAFETY: the double defines the function with this signature.
+                // SAFETY: the double defines the function with this signature, and a function
+                // pointer has the size of a data pointer on the platforms comedilib runs on.
                 unsafe {
-                    std::mem::transmute::<*mut c_void, _>(
-                        symbol(concat!("comedi_double_", $name)).expect($name),
+                    std::mem::transmute_copy(
+                        &symbol(concat!("comedi_double_", $name)).expect($name),
                     )
                 }
             };
@@ -100,21 +101,18 @@ impl Card {
         // SAFETY: as above.
         unsafe { (self.output)(chan) }
     }
-    fn writes(&self) -> u64 {
+    fn writes(&self) -> c_ulong {
         // SAFETY: as above.
-        u64::from(unsafe { (self.writes)() })
+        unsafe { (self.writes)() }
     }
-    fn reads(&self) -> u64 {
+    fn reads(&self) -> c_ulong {
         // SAFETY: as above.
-        u64::from(unsafe { (self.reads)() })
+        unsafe { (self.reads)() }
     }
-    fn write_at(&self, i: u64) -> (u32, u32) {
+    fn write_at(&self, i: c_ulong) -> (u32, u32) {
         let (mut ch, mut c) = (0, 0);
         // SAFETY: as above, valid pointers.
-        assert_eq!(
-            unsafe { (self.write_at)(i as c_ulong, &raw mut ch, &raw mut c) },
-            1
-        );
+        assert_eq!(unsafe { (self.write_at)(i, &raw mut ch, &raw mut c) }, 1);
         (ch, c)
     }
     fn is_open(&self) -> bool {
@@ -770,7 +768,6 @@ fn main() -> ExitCode {
             failed.push(*name);
         }
     }
-    let _ = CStr::from_bytes_with_nul(b"\0");
     println!(
         "\ntest result: {}. {} passed; {} failed\n",
         if failed.is_empty() { "ok" } else { "FAILED" },

@@ -280,6 +280,8 @@ pub struct InertialInfo {
     pub edge: usize,
     /// Filter cut-off [Hz].
     pub cutoff_hz: f64,
+    /// Parallel filter cut-off [Hz].
+    pub parallel_hz: f64,
     /// Residual standard deviation per joint [N m].
     pub residual_std_nm: Vec<f64>,
     /// Condition number of the base regressor.
@@ -379,6 +381,7 @@ impl Report {
                         decimation: f.decimation,
                         edge: f.edge,
                         cutoff_hz: f.cutoff_hz,
+                        parallel_hz: f.parallel_hz,
                         residual_std_nm: f.residual_std.clone(),
                         condition: Some(f.condition).filter(|c| c.is_finite()),
                     }),
@@ -623,10 +626,12 @@ fn markdown_inertial(s: &mut String, i: &InertialInfo) {
         .collect();
     let _ = writeln!(
         s,
-        "Zero-phase Butterworth at {} Hz, {} rows ({} samples dropped at each end, decimated \
-         by {}); residual standard deviation per joint {} N m; condition number of the base \
-         regressor {}. Torques: {}.\n",
+        "Velocities and accelerations from a zero-phase Butterworth at {} Hz, torques and \
+         regressor columns through a parallel one at {} Hz, {} rows ({} samples dropped at \
+         each end, decimated by {}); residual standard deviation per joint {} N m; condition \
+         number of the base regressor {}. Torques: {}.\n",
         significant(i.cutoff_hz, 4),
+        significant(i.parallel_hz, 4),
         i.rows,
         i.edge,
         i.decimation,

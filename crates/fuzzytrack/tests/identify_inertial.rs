@@ -1,8 +1,7 @@
 //! The linear least squares of the base inertial parameters on synthetic logs: exact on the
 //! idealised rig (no noise, no friction), within its standard errors on the paper's twin
-//! (ADC noise, Stribeck friction) from the logged current, except viscous friction, and the
-//! arm's own link-2 parameters, hidden behind rotors 200 times heavier, reported as not
-//! determined.
+//! (ADC noise, Stribeck friction) from the logged current. The lab rig over many seeds is in
+//! `identify_inertial_bias.rs`.
 
 mod identify_common;
 
@@ -48,55 +47,23 @@ fn the_paper_twin_is_identified_within_its_standard_errors() {
     let s = identify_common::exciting_paper(30.0, 3);
     let log = identify_common::synthetic_log(&s, "PD");
     let f = fit_inertial(&s, std::slice::from_ref(&log), &InertialSettings::default()).unwrap();
-    let mut determined = 0;
-    for k in 0..f.names.len() {
-        let Some(std) = f.uncertainty.std[k] else {
-            continue;
-        };
-        determined += 1;
-        let z = (f.estimate[k] - f.nominal[k]).abs() / std;
-        if f.names[k].ends_with("coulomb") || f.names[k].ends_with("static") {
-            // The standard errors count the noise only; what the filtering leaves of the
-            // Stribeck curve's steepness biases these by a few per cent.
-            let rel = (f.estimate[k] - f.nominal[k]).abs() / f.nominal[k];
-            assert!(
-                rel < 0.06,
-                "{}: {} vs {}",
-                f.names[k],
-                f.estimate[k],
-                f.nominal[k]
-            );
-        } else if f.names[k].ends_with("viscous") {
-            // 0.02 N m s/rad moves 5 mN m at full speed, under the 11 mN m of residual: what the
-            // filtered data carry of it is biased beyond its standard error (errors in the
-            // differentiated velocity), and only its size is checked.
-            assert!(
-                (f.estimate[k] - f.nominal[k]).abs() < 0.025,
-                "{}",
-                f.names[k]
-            );
-        } else {
-            assert!(
-                z < 3.5,
-                "{}: {} ± {std} vs {}",
-                f.names[k],
-                f.estimate[k],
-                f.nominal[k]
-            );
-        }
-    }
-    // Joint 1's inertia, joint 2's rotor, and the friction of both joints.
-    assert!(determined >= 7, "{determined}");
-    let hidden: Vec<String> = f
-        .uncertainty
-        .unidentifiable
-        .iter()
-        .map(|u| u.describe())
-        .collect();
+    // Every base parameter, the link-2 ones behind rotors 200 times heavier and the viscous
+    // friction (5 mN m at full speed) included, is determined by 30 s of the two sinusoids
+    // and lands within its standard errors of the scenario's value.
     assert!(
-        hidden
-            .iter()
-            .any(|h| h.contains("link2.izz") && h.contains("link2.mx")),
-        "{hidden:?}"
+        f.uncertainty.unidentifiable.is_empty(),
+        "{:?}",
+        f.uncertainty.unidentifiable
     );
+    for k in 0..f.names.len() {
+        let std = f.uncertainty.std[k].unwrap();
+        let z = (f.estimate[k] - f.nominal[k]).abs() / std;
+        assert!(
+            z < 3.5,
+            "{}: {} ± {std} vs {}",
+            f.names[k],
+            f.estimate[k],
+            f.nominal[k]
+        );
+    }
 }

@@ -78,6 +78,9 @@ pub struct IdentifyArgs {
     /// Cut-off of the zero-phase filter of the inertial least squares [Hz].
     #[arg(long, value_name = "HZ", default_value_t = InertialSettings::default().cutoff_hz)]
     pub cutoff_hz: f64,
+    /// Cut-off of the inertial least squares' parallel filter of torques and regressor [Hz].
+    #[arg(long, value_name = "HZ", default_value_t = InertialSettings::default().parallel_hz)]
+    pub parallel_hz: f64,
     /// Output folder.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
@@ -141,11 +144,13 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
             scenario.rig.dof()
         )));
     }
-    if !(a.cutoff_hz.is_finite() && a.cutoff_hz > 0.0) {
-        return Err(bad(format!(
-            "--cutoff-hz {}: must be a positive number",
-            a.cutoff_hz
-        )));
+    for (option, v) in [
+        ("--cutoff-hz", a.cutoff_hz),
+        ("--parallel-hz", a.parallel_hz),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(format!("{option} {v}: must be a positive number")));
+        }
     }
     if a.max_evaluations == 0 {
         return Err(bad("--max-evaluations: must be at least 1"));
@@ -263,6 +268,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
     } else {
         let s = InertialSettings {
             cutoff_hz: a.cutoff_hz,
+            parallel_hz: a.parallel_hz,
             ..InertialSettings::default()
         };
         match fit_inertial(&scenario, &fit_logs, &s) {

@@ -21,22 +21,35 @@
 //! [`InertialSettings::cutoff_hz`]) and differentiated by central differences. The torque is
 //! `N K_t i` from the logged motor current when the log has it; else, on a DC-motor joint,
 //! the motor model, `tau = k_v v - k_w qd` with `v` the drive's output for the logged command
-//! (`k_v = N K_t / R`, `k_w = N² K_t K_e / R`); on a torque drive, the drive's output. Only
-//! `k_v v` (or the current) is filtered, by the same filter, so both sides of the equation see
-//! the same filtering. On a voltage-driven rig without a current sensor the torques are only
-//! as right as the motor constants: every estimate scales with `k_v`.
+//! (`k_v = N K_t / R`, `k_w = N² K_t K_e / R`); on a torque drive, the drive's output. On a
+//! voltage-driven rig without a current sensor the torques are only as right as the motor
+//! constants: every estimate scales with `k_v`.
 //!
-//! **Rows.** `edge = 3 f_s / f_c` samples are dropped at each end of each log (the filter's
-//! settling), and the rest decimated by `f_s / (5 f_c)` (Gautier's parallel decimation), so
-//! that successive rows are not made of the same noise and the standard errors are not
-//! flattered by oversampling.
+//! **Parallel filter** (Gautier 1997). The regressor is formed at every sample from the
+//! filtered angles, velocities and accelerations, and then every column of it and the
+//! torques pass through the same zero-phase Butterworth at
+//! [`InertialSettings::parallel_hz`], below the derivative filter. Both sides of the
+//! equation then see the same linear filter after the nonlinear functions (friction's sign
+//! and Stribeck curve, the Coriolis products) are formed, and the noise that the derivative
+//! filter leaves on the acceleration (which, on a regressor column, shrinks its coefficient
+//! by `var(noise) / var(signal)`) is cut down to the parallel filter's band.
+//!
+//! **Rows.** `edge = 3 f_s / f_c + 3 f_s / f_p` samples are dropped at each end of each log
+//! (both filters' settling), and the rest decimated by `f_s / (5 f_p)`, so that successive
+//! rows are not made of the same noise and the standard errors are not flattered by
+//! oversampling. A joint's row is left out while it moves slower than [`LOW_SPEED`] `v_eps`.
 //!
 //! **Estimate.** The columns are reduced to the base parameters
 //! ([`crate::model::base_params`], found on random states, so the names do not depend on the
 //! data), then solved by least squares weighted by each joint's residual standard deviation
 //! (one pass of ordinary least squares first, Gautier & Poignet 2001). Standard errors and
 //! the combinations the data do not determine follow [`super::stats`], with each base
-//! parameter's nominal value (from the scenario) as its size.
+//! parameter's nominal value (from the scenario) as its size. The parameters in a combination
+//! the data do not determine are held at the scenario's values and the others fitted given
+//! them ([`super::stats::estimate_holding_unidentifiable`]): a full least squares lets such
+//! a combination take up noise without bound, and every parameter correlated with it follows
+//! (on the paper's slow rig the viscous friction went to -0.5 N m s/rad and joint 1's Coulomb
+//! friction to 0.205 N m against 0.13).
 
 // Loops over joints index several parallel per-joint arrays at once.
 #![allow(clippy::needless_range_loop)]
@@ -48,7 +61,7 @@ use rand_chacha::ChaCha8Rng;
 use super::IdentifyError;
 use super::filter::{Butterworth, derivatives, filtfilt};
 use super::log::RunLog;
-use super::stats::{Uncertainty, uncertainty};
+use super::stats::{Uncertainty, estimate_holding_unidentifiable};
 use super::twin::unmeasure;
 use crate::model::{BaseParameters, Dynamics, InertialRegressor, Robot};
 use crate::rig::{ActuatorParams, FrictionModel, JointRigParams, RigParams};
@@ -69,6 +82,15 @@ pub struct InertialSettings {
     pub cutoff_hz: f64,
     /// Its order.
     pub order: usize,
+    /// Cut-off of the parallel filter [Hz]: the same zero-phase Butterworth (same order)
+    /// applied to the torques and to every column of the regressor before decimation
+    /// (Gautier 1997). Default 2 Hz: four times the highest harmonic of `fuzzytrack excite`'s
+    /// trajectories. It removes what noise the derivative filter leaves on the acceleration
+    /// (noise on a regressor column shrinks its coefficient by `var(noise) / var(signal)`; on
+    /// the paper's twin the rotor inertias came out 1 to 1.5 % low with the 5 Hz derivative
+    /// filter alone), and because both sides of the equation see it after the nonlinear
+    /// functions (friction's sign, the Coriolis products) are formed, it biases nothing.
+    pub parallel_hz: f64,
 }
 
 impl Default for InertialSettings {
@@ -76,6 +98,7 @@ impl Default for InertialSettings {
         Self {
             cutoff_hz: 5.0,
             order: 4,
+            parallel_hz: 2.0,
         }
     }
 }
@@ -116,6 +139,8 @@ pub struct InertialFit {
     pub edge: usize,
     /// Filter cut-off [Hz].
     pub cutoff_hz: f64,
+    /// Parallel filter cut-off [Hz].
+    pub parallel_hz: f64,
     /// Residual standard deviation per joint [N m].
     pub residual_std: Vec<f64>,
     /// Condition number of the (unweighted) base regressor, as built from the data.
@@ -318,7 +343,7 @@ fn torque_parts(scenario: &Scenario, log: &RunLog, i: usize) -> (Vec<f64>, f64, 
 }
 
 /// The filtered signals of one log: per joint the angle, velocity, acceleration [rad, /s,
-/// /s²] and the aligned, filtered torque [N m].
+/// /s²] from the derivative filter and the aligned torque [N m] through the parallel filter.
 struct Filtered {
     q: Vec<Vec<f64>>,
     qd: Vec<Vec<f64>>,
@@ -330,6 +355,7 @@ fn filtered(
     scenario: &Scenario,
     log: &RunLog,
     filter: &Butterworth,
+    parallel: &Butterworth,
     sources: &mut [TorqueSource],
 ) -> Filtered {
     let n = scenario.rig.dof();
@@ -349,9 +375,8 @@ fn filtered(
         let (d1, d2) = derivatives(&f, dt);
         let (part, k_w, source) = torque_parts(scenario, log, i);
         sources[i] = source;
-        let part = filtfilt(filter, &part);
-        out.tau
-            .push(part.iter().zip(&d1).map(|(a, v)| a - k_w * v).collect());
+        let tau: Vec<f64> = part.iter().zip(&d1).map(|(a, v)| a - k_w * v).collect();
+        out.tau.push(filtfilt(parallel, &tau));
         out.q.push(f);
         out.qd.push(d1);
         out.qdd.push(d2);
@@ -413,19 +438,27 @@ fn data_rows(
     let mut rows = Rows::default();
     for log in logs {
         let rate = 1.0 / log.period();
-        let filter =
-            Butterworth::low_pass(settings.order, settings.cutoff_hz, rate).map_err(|e| {
-                IdentifyError::Param {
-                    key: "--cutoff-hz".into(),
-                    message: format!("{}: {}", log.origin, e.rule),
-                }
-            })?;
-        let f = filtered(scenario, log, &filter, sources);
-        rows.edge = ((3.0 * rate / settings.cutoff_hz).ceil() as usize).max(1);
-        rows.decimation = ((rate / (5.0 * settings.cutoff_hz)).floor() as usize).max(1);
+        let design = |cutoff: f64, key: &str| {
+            Butterworth::low_pass(settings.order, cutoff, rate).map_err(|e| IdentifyError::Param {
+                key: key.into(),
+                message: format!("{}: {}", log.origin, e.rule),
+            })
+        };
+        let filter = design(settings.cutoff_hz, "--cutoff-hz")?;
+        let parallel = design(settings.parallel_hz, "--parallel-hz")?;
+        let f = filtered(scenario, log, &filter, &parallel, sources);
+        // The derivative filter's end effects, spread inwards by the parallel filter.
+        rows.edge = ((3.0 * rate / settings.cutoff_hz + 3.0 * rate / settings.parallel_hz).ceil()
+            as usize)
+            .max(1);
+        rows.decimation = ((rate / (5.0 * settings.parallel_hz)).floor() as usize).max(1);
         let len = log.len();
-        let mut k = rows.edge;
-        while k + rows.edge < len {
+        if len <= 2 * rows.edge {
+            continue;
+        }
+        // Every column of every joint's row at every sample, then through the parallel filter.
+        let mut columns = vec![vec![vec![0.0; len]; base.len()]; n];
+        for k in 0..len {
             for i in 0..n {
                 q[i] = f.q[i][k];
                 qd[i] = f.qd[i][k];
@@ -434,10 +467,23 @@ fn data_rows(
             cols.rows(robot, &mut data, rig, &q, &qd, &qdd, &mut y, &mut w);
             base.select(&w, &mut wb);
             for i in 0..n {
-                if qd[i].abs() < LOW_SPEED * rig.joints[i].friction.zero_velocity {
+                for c in 0..base.len() {
+                    columns[i][c][k] = wb[(i, c)];
+                }
+            }
+        }
+        for joint in &mut columns {
+            for column in joint.iter_mut() {
+                *column = filtfilt(&parallel, column);
+            }
+        }
+        let mut k = rows.edge;
+        while k + rows.edge < len {
+            for i in 0..n {
+                if f.qd[i][k].abs() < LOW_SPEED * rig.joints[i].friction.zero_velocity {
                     continue;
                 }
-                rows.w.extend(wb.row(i).iter());
+                rows.w.extend(columns[i].iter().map(|c| c[k]));
                 rows.tau.push(f.tau[i][k]);
                 rows.joint.push(i);
             }
@@ -609,9 +655,6 @@ pub fn fit_inertial(
         aw.row_mut(row).unscale_mut(sigma[i]);
         bw[row] /= sigma[i];
     }
-    let beta = solve(&aw, &bw);
-    let res_w: Vec<f64> = (&bw - &aw * &beta).iter().copied().collect();
-    let residual_std = per_joint_std(&(&b - &a * &beta), &rows.joint, n);
 
     let names = base.names();
     let mut nominal = base.values(&cols.nominal(robot, rig));
@@ -637,11 +680,17 @@ pub fn fit_inertial(
             }
         })
         .collect();
-    let uncertainty = uncertainty(&aw, &res_w, &scale, &names);
+
+    // The parameters the data do not determine stay at the scenario's values, the others are
+    // fitted given them.
+    let (estimate, uncertainty) =
+        estimate_holding_unidentifiable(&aw, &bw, &nominal, &scale, &names);
+    let beta = DVector::from_column_slice(&estimate);
+    let residual_std = per_joint_std(&(&b - &a * &beta), &rows.joint, n);
     Ok(InertialFit {
         names,
         nominal,
-        estimate: beta.iter().copied().collect(),
+        estimate,
         uncertainty,
         no_effect: base
             .no_effect
@@ -653,6 +702,7 @@ pub fn fit_inertial(
         decimation: rows.decimation,
         edge: rows.edge,
         cutoff_hz: settings.cutoff_hz,
+        parallel_hz: settings.parallel_hz,
         residual_std,
         condition,
     })

@@ -100,6 +100,94 @@ pub struct Uncertainty {
     pub unidentifiable: Vec<Unidentifiable>,
 }
 
+/// Whether a direction of the scaled Jacobian with `σ_i / σ_1 = ratio` and relative standard
+/// deviation `s / σ_i = rel_std` is determined by the data (see the module's rule).
+fn identifiable(ratio: f64, rel_std: f64) -> bool {
+    ratio > RANK_TOL && rel_std < 1.0
+}
+
+/// The linear least-squares estimate of `θ` in `a θ ≈ b` with the parameters the data do not
+/// determine held at the prior `prior`, and its uncertainty (`scale` and `names` as for
+/// [`uncertainty`]).
+///
+/// The full least squares (the pseudo-inverse) would move the combinations the data do not
+/// determine by whatever the noise and any model error put into them, and with them every
+/// parameter correlated to them, far beyond the standard errors, which [`uncertainty`] takes
+/// over the identifiable directions only. Here every parameter taking part in an
+/// unidentifiable direction is held at its prior and the others are fitted given them, again
+/// until the fitted ones are all identifiable; their standard errors are those of that fit.
+/// The [`Uncertainty`] returned names the unidentifiable combinations of the full problem
+/// (and any found among the fitted ones), gives no standard error to the held parameters and
+/// keeps the full problem's singular values and condition number.
+#[must_use]
+pub fn estimate_holding_unidentifiable(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    prior: &[f64],
+    scale: &[f64],
+    names: &[String],
+) -> (Vec<f64>, Uncertainty) {
+    let p = a.ncols();
+    let full = lstsq(a, b);
+    let mut u = uncertainty(a, (b - a * &full).as_slice(), scale, names);
+    if u.unidentifiable.is_empty() {
+        return (full.iter().copied().collect(), u);
+    }
+    let mut held: Vec<bool> = u.std.iter().map(Option::is_none).collect();
+    loop {
+        let free: Vec<usize> = (0..p).filter(|&k| !held[k]).collect();
+        let mut estimate = prior.to_vec();
+        let mut rhs = b.clone();
+        for k in (0..p).filter(|&k| held[k]) {
+            rhs.axpy(-prior[k], &a.column(k), 1.0);
+        }
+        let a_free = a.select_columns(&free);
+        if !free.is_empty() {
+            let x = lstsq(&a_free, &rhs);
+            for (j, &k) in free.iter().enumerate() {
+                estimate[k] = x[j];
+            }
+        }
+        let residuals = b - a * DVector::from_column_slice(&estimate);
+        let sub_scale: Vec<f64> = free.iter().map(|&k| scale[k]).collect();
+        let sub_names: Vec<String> = free.iter().map(|&k| names[k].clone()).collect();
+        let sub = uncertainty(&a_free, residuals.as_slice(), &sub_scale, &sub_names);
+        if !sub.unidentifiable.is_empty() && !free.is_empty() {
+            for (j, &k) in free.iter().enumerate() {
+                held[k] |= sub.std[j].is_none();
+            }
+            for mut c in sub.unidentifiable {
+                for m in &mut c.params {
+                    m.0 = free[m.0];
+                }
+                u.unidentifiable.push(c);
+            }
+            continue;
+        }
+        let mut std = vec![None; p];
+        let mut correlation = DMatrix::from_element(p, p, f64::NAN);
+        for (j, &k) in free.iter().enumerate() {
+            std[k] = sub.std[j];
+            for (l, &kl) in free.iter().enumerate() {
+                correlation[(k, kl)] = sub.correlation[(j, l)];
+            }
+        }
+        u.residual_std = sub.residual_std;
+        u.dof = sub.dof;
+        u.std = std;
+        u.correlation = correlation;
+        return (estimate, u);
+    }
+}
+
+/// Least squares by singular value decomposition.
+fn lstsq(a: &DMatrix<f64>, b: &DVector<f64>) -> DVector<f64> {
+    a.clone()
+        .svd(true, true)
+        .solve(b, 1e-14)
+        .expect("the SVD was computed with both factors")
+}
+
 /// The uncertainty of a least-squares estimate with Jacobian `jacobian` (`m x p`, physical
 /// units), residuals `residuals` and parameter sizes `scale` (positive).
 #[must_use]
@@ -136,7 +224,7 @@ pub fn uncertainty(
         } else {
             f64::INFINITY
         };
-        if ratio <= RANK_TOL || rel_std >= 1.0 {
+        if !identifiable(ratio, rel_std) {
             let vmax = v.amax();
             let mut members: Vec<(usize, f64)> = (0..p)
                 .filter(|&k| v[k].abs() >= INVOLVED * vmax)

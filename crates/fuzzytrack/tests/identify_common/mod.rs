@@ -10,7 +10,11 @@ use fuzzytrack::scenario::Scenario;
 /// Fourier kind; one sinusoid per joint with different frequencies, tracked by the PD, over
 /// `duration` seconds, sensor noise seed `seed`.
 pub fn exciting_paper(duration: f64, seed: u64) -> Scenario {
-    let text = fuzzytrack::scenario::PAPER
+    exciting_paper_from(fuzzytrack::scenario::PAPER, duration, seed)
+}
+
+fn exciting_paper_from(paper: &str, duration: f64, seed: u64) -> Scenario {
+    let text = paper
         .replace(
             "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",
             &format!("duration = {duration:?}"),
@@ -33,4 +37,47 @@ pub fn synthetic_log(scenario: &Scenario, controller: &str) -> RunLog {
     let outcome = sim.run(&mut c).unwrap();
     assert!(outcome.is_completed(), "{outcome}");
     RunLog::from_sim(sim.log(), &format!("{}-{controller}", scenario.name))
+}
+
+/// The excitation `fuzzytrack excite paper --periods 6` designs for the paper's rig (5
+/// harmonics per joint at 0.1 Hz, within the rig's angle, speed and command limits: up to
+/// 10.3 deg/s, 7 V of the nominal model; docs/identification.md), starting at rest on it.
+const FOURIER: &str = "[[trajectory.joint]]
+kind = \"fourier\"
+offset_deg = -23.72582467
+frequency_hz = 0.1
+sin_deg = [-3.863587911, -2.379062691, 1.073537084, 0.538726826, 0.649238947]
+cos_deg = [0.003379878, -0.335374701, -0.687039092, -1.193661646, 1.064802284]
+duration = 60.0
+
+[[trajectory.joint]]
+kind = \"fourier\"
+offset_deg = 64.769727078
+frequency_hz = 0.1
+sin_deg = [3.897399384, -0.042113878, -0.344747684, -0.941522733, 0.197432471]
+cos_deg = [-4.122791717, 1.271230787, 1.297280479, -1.190740207, 0.256567502]
+duration = 60.0
+
+[initial]
+q_deg = [-24.873717947, 62.281273922]
+qd_deg_s = [0.0, 0.0]
+
+";
+
+/// A text of the paper's scenario (`paper`, other rig values allowed) on the 60 s Fourier
+/// excitation designed for it, sensor noise seed `seed`.
+pub fn fourier_paper_from(paper: &str, seed: u64) -> Scenario {
+    let text = paper
+        .replace(
+            "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",
+            "duration = 60.0",
+        )
+        .replace(
+            "seed = 1                    # seed",
+            &format!("seed = {seed}  # seed"),
+        );
+    let start = text.find("[trajectory.all]").unwrap();
+    let end = text.find("[metrics]").unwrap();
+    let text = format!("{}{}{}", &text[..start], FOURIER, &text[end..]);
+    Scenario::from_toml(&text, "fourier-paper").unwrap()
 }

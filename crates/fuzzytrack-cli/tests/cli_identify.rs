@@ -139,8 +139,11 @@ fn logs_of_the_twin_give_back_its_values_and_a_scenario_that_runs() {
             assert!(start > 10.0 * noise, "{}: {start}", l["file"]);
         }
     }
-    // The inertial least squares ran on the same log.
-    assert!(report["inertial"]["rows"].as_u64().unwrap() > 100);
+    // The inertial least squares ran on the same log: 8 s less both filters' ends (2.1 s at
+    // each end) at 10 rows per second (decimation by 100 behind the 2 Hz parallel filter) gives
+    // about 38 rows per joint, fewer where a joint moves too slowly.
+    let rows = report["inertial"]["rows"].as_u64().unwrap();
+    assert!((40..=76).contains(&rows), "{rows}");
 
     // The identified values went into the paper's own scenario, which still runs.
     let text = std::fs::read_to_string(out.join("identified.toml")).unwrap();

@@ -13,7 +13,8 @@ pub fn exciting_paper(duration: f64, seed: u64) -> Scenario {
     exciting_paper_from(fuzzytrack::scenario::PAPER, duration, seed)
 }
 
-fn exciting_paper_from(paper: &str, duration: f64, seed: u64) -> Scenario {
+/// [`exciting_paper`] from another text of the paper's scenario (other rig values).
+pub fn exciting_paper_from(paper: &str, duration: f64, seed: u64) -> Scenario {
     let text = paper
         .replace(
             "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",

@@ -2,8 +2,8 @@
 //! (`valgrind --tool=callgrind target/release/examples/profile_run FLC twin 20 [SUBSTEPS]`).
 //! The plant is `twin`, `ideal` (every rig imperfection off), `textbook` (the C++ reference's
 //! set-up, `scenarios/textbook.toml`) or `trial` (trial 0 of `scenarios/robustness.toml`, as
-//! `sweep` runs it: gear backlash, so the general path of the twin). The controller is called
-//! as `compare` and `sweep` call it (`NamedController::instantiate`, no vtable).
+//! `sweep` runs it: gear backlash, the eight-value fast path of the twin). The controller is
+//! called as `compare` and `sweep` call it (`NamedController::instantiate`, no vtable).
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

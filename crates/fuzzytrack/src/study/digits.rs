@@ -127,14 +127,14 @@ pub fn measures(s: &Scenario) -> Vec<(bool, Vec<JointMetrics>)> {
     s.controllers
         .iter()
         .map(|c| {
-            let mut ctl = c.build().expect("validated with the scenario");
+            // As a study's trial: static dispatch, the measures as the run goes (the same
+            // numbers to the bit as from the log), no samples kept.
+            let mut ctl = c.instantiate().expect("validated with the scenario");
+            let mut online = metrics::OnlineMetrics::new(s.sim.period, &limits, &s.metrics);
             let outcome = sim
-                .run(ctl.as_mut())
+                .run_into(&mut ctl, &mut online, None)
                 .expect("controllers are built for the scenario's robot");
-            (
-                outcome.is_completed(),
-                metrics::from_log(sim.log(), s.sim.period, &limits, &s.metrics),
-            )
+            (outcome.is_completed(), online.finish())
         })
         .collect()
 }

@@ -50,7 +50,7 @@ module() {
             regressor_alloc $chain_tests ;;
     sim) echo "-p fuzzytrack -f $lib/sim/** --cargo-arg=--lib"
         targets sim_allocation sim_divergence sim_energy sim_step_halving sim_cancel sim_fast_path \
-            runtime_allocation rig_physics control_sign ;;
+            runtime_allocation rig_physics control_sign sim_log ;;
     engine) echo "-p fuzzytrack-fis -f crates/fuzzytrack-fis/src/engine.rs --cargo-arg=--tests" ;;
     tune-optimize) echo "-p fuzzytrack -f $lib/tune/optimize.rs"
         targets tune_optimizer tune_closed_form ;;

@@ -296,3 +296,42 @@ fn the_filtered_differentiator_smooths_the_velocity() {
     };
     assert!(tv(filtered) < 0.2 * tv(noisy));
 }
+
+/// A rigid gear's rotor moves with its joint: with backlash in gear 1 only, the rotor block
+/// exists and the rates of joint 2's rotor slots are the joint's own velocity and
+/// acceleration, at any state (`Plant::derivative`, the general path; the fixed-size one is
+/// compared with it bit for bit in `sim_fast_path`).
+#[test]
+fn a_rigid_gears_rotor_follows_its_joint() {
+    use fuzzytrack::sim::Plant;
+    let mut rig = ideal_paper_rig();
+    if let ActuatorParams::DcMotor { gear, .. } = &mut rig.joints[0].actuator {
+        gear.backlash = 0.3f64.to_radians();
+    }
+    let plant = Plant::new(Planar2::paper(), rig).unwrap();
+    let r = plant
+        .layout()
+        .rotor
+        .expect("a rotor block for the loose gear");
+    let mut data = plant.make_data();
+    let mut x = vec![0.0; plant.layout().len];
+    let mut dx = vec![0.0; x.len()];
+    for (q, qd) in [([0.3, -0.7], [0.8, -1.5]), ([-1.1, 2.0], [-0.2, 0.6])] {
+        plant.initial_state(&q, &qd, &mut x);
+        x[r] += 1e-3; // the loose gear's rotor inside its gap
+        plant
+            .derivative(&mut data, &[4.0, -6.0], &x, &mut dx)
+            .unwrap();
+        assert_eq!(
+            dx[r + 1],
+            qd[1],
+            "joint 2's rotor angle rate is its velocity"
+        );
+        assert_eq!(
+            dx[r + 3],
+            dx[3],
+            "joint 2's rotor speed rate is its acceleration"
+        );
+        assert!(dx[3] != 0.0);
+    }
+}

@@ -245,3 +245,22 @@ fn nearly_antiparallel_axes_are_well_conditioned() {
     let (xa, xb) = (a.link_placement(&da, 1), b.link_placement(&db, 1));
     assert!((xa.rot - xb.rot).abs().max() < 1e-12 && (xa.trans - xb.trans).norm() < 1e-12);
 }
+
+/// Spatial inertias about one frame add field by field: two point masses, 2 kg at (1, 0, 0)
+/// and 3 kg at (0, 2, 0), have m = 5, h = sum m c = (2, 6, 0) and, from m (|c|² 1 - c cᵀ),
+/// I_o = diag(0, 2, 2) + diag(12, 0, 12).
+#[test]
+fn spatial_inertias_add_by_hand() {
+    use fuzzytrack::model::chain::spatial::Inertia;
+    let a = Inertia::from_com(2.0, Vector3::new(1.0, 0.0, 0.0), Matrix3::zeros());
+    let b = Inertia::from_com(3.0, Vector3::new(0.0, 2.0, 0.0), Matrix3::zeros());
+    let sum = a + b;
+    assert_eq!(sum.m, 5.0);
+    assert!(
+        (sum.h - Vector3::new(2.0, 6.0, 0.0)).norm() < 1e-15,
+        "{:?}",
+        sum.h
+    );
+    let want = Matrix3::from_diagonal(&Vector3::new(12.0, 2.0, 14.0));
+    assert!((sum.i_o - want).norm() < 1e-14, "{:?}", sum.i_o);
+}

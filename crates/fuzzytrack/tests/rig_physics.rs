@@ -299,8 +299,8 @@ fn the_filtered_differentiator_smooths_the_velocity() {
 
 /// A rigid gear's rotor moves with its joint: with backlash in gear 1 only, the rotor block
 /// exists and the rates of joint 2's rotor slots are the joint's own velocity and
-/// acceleration, at any state (`Plant::derivative`, the general path; the fixed-size one is
-/// compared with it bit for bit in `sim_fast_path`).
+/// acceleration, at any state, in the general path (`Plant::derivative`) and in the
+/// fixed-size one of the closed-form arm (`TwoLink`).
 #[test]
 fn a_rigid_gears_rotor_follows_its_joint() {
     use fuzzytrack::sim::Plant;
@@ -333,5 +333,11 @@ fn a_rigid_gears_rotor_follows_its_joint() {
             "joint 2's rotor speed rate is its acceleration"
         );
         assert!(dx[3] != 0.0);
+        // The fixed-size path of the closed-form arm, the same law.
+        let fast = plant.two_link().expect("the fast path applies");
+        let (mut xf, mut dxf) = ([0.0; 8], [0.0; 8]);
+        xf.copy_from_slice(&x);
+        fast.derivative(&[4.0, -6.0], &xf, &mut dxf).unwrap();
+        assert_eq!((dxf[r + 1], dxf[r + 3]), (qd[1], dxf[3]), "fixed-size path");
     }
 }

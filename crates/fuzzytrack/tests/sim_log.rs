@@ -101,4 +101,24 @@ fn an_outcome_says_when_the_run_ended_early() {
         reason: StopReason::Cancelled,
     };
     assert_eq!(stopped.time(), Some(0.5));
+    // The joint concerned: that of a divergence, none for a completed or stopped run.
+    assert_eq!(diverged.joint(), Some(1));
+    assert_eq!(Outcome::Completed.joint(), None);
+    assert_eq!(stopped.joint(), None);
+}
+
+/// A run is limited to 1e8 samples: exactly 1e8 is allowed, one more is refused (checked
+/// before anything is allocated).
+#[test]
+fn a_run_of_1e8_samples_is_the_longest_allowed() {
+    let at = |duration: f64| SimConfig {
+        duration,
+        period: 1e-3,
+        ..SimConfig::paper()
+    };
+    assert_eq!(at(1e5).samples(), 100_000_000);
+    assert!(at(1e5).validate().is_ok());
+    assert_eq!(at(1e5 + 1e-3).samples(), 100_000_001);
+    let e = at(1e5 + 1e-3).validate().unwrap_err();
+    assert_eq!(e.key, "duration");
 }

@@ -69,7 +69,8 @@ fn the_log_holds_every_sample_and_each_internal_signal_per_joint() {
         config,
     )
     .unwrap();
-    assert!(s.log().is_empty() && s.log().is_empty() == (s.log().len() == 0));
+    assert!(s.log().is_empty());
+    assert_eq!(s.log().len(), 0);
     s.run(&mut Tagged(0.0)).unwrap();
     let log = s.log();
     assert!(!log.is_empty());

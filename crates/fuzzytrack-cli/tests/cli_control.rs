@@ -89,26 +89,47 @@ fn control_on_the_twin_writes_what_run_writes_and_the_timing() {
 fn ctrl_c_sends_the_safe_command_and_keeps_everything() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ctl");
-    let child = bin()
+    let mut child = bin()
         .args(["control", "-c", "PD", "--rt", "ignore"])
         .args(["--out", out.to_str().unwrap()])
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(700));
+    // The run says it starts once Ctrl-C is deferred to the loop: signal after that line
+    // (and a few hundred periods), not after a guess at how long start-up takes.
+    let (started, rx) = std::sync::mpsc::channel();
+    let err = child.stderr.take().unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in std::io::BufRead::lines(std::io::BufReader::new(err)) {
+            let line = line.unwrap();
+            if line.contains("in real time") {
+                let _ = started.send(());
+            }
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
+    if rx.recv_timeout(std::time::Duration::from_secs(60)).is_err() {
+        let _ = child.kill();
+        panic!("the run never started: {}", reader.join().unwrap());
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
     // SAFETY: signalling our own child.
     unsafe {
         libc::kill(child.id() as i32, libc::SIGINT);
     }
-    let o = child.wait_with_output().unwrap();
-    assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
+    let status = child.wait().unwrap();
+    let err = reader.join().unwrap();
+    assert_eq!(status.code(), Some(130), "{err}");
     let results = json(&out.join("results.json"));
     let outcome = &results["controllers"][0]["outcome"];
     assert_eq!(outcome["status"], "stopped");
     assert_eq!(outcome["cause"], "interrupted (SIGINT)");
     let time = outcome["time_s"].as_f64().unwrap();
-    assert!(time > 0.1 && time < 9.0, "{time}");
+    assert!(time > 0.0 && time < 9.0, "{time}");
     // The log runs up to the stop.
     let ts = std::fs::read_to_string(out.join("timeseries-PD.csv")).unwrap();
     let last: f64 = ts

@@ -9,6 +9,7 @@ mod udp_common;
 use std::time::{Duration, Instant};
 
 use fuzzytrack::hardware::udp::protocol::{self, State, fault, status};
+use fuzzytrack::hardware::udp::server::ServeConfig;
 use fuzzytrack::hardware::{Fault, HardwareError};
 use fuzzytrack::sim::{Outcome, StartError};
 use udp_common::{
@@ -258,6 +259,104 @@ fn a_silent_plant_ends_a_real_time_run_within_the_link_timeout() {
     );
     assert!(started.elapsed() < Duration::from_secs(5));
     drop(proxy);
+}
+
+#[test]
+fn a_silent_lockstep_plant_ends_the_run_after_the_lockstep_timeout_counting_resends() {
+    // The plant's states stop after 300 (its process died): in lockstep no period passes, the
+    // controller resends its command every 2 ms for the 1 s lockstep timeout, then stops with
+    // the wait and the resends, not a count of periods that never were.
+    let s = paper(4.0);
+    let (addr, _plant) = serve(&s, serve_config(&s, true, None));
+    let proxy = Proxy::start(addr, LIMIT, |dir, i, _| {
+        if dir == Dir::ToController && i >= 300 {
+            Act::Drop
+        } else {
+            Act::Pass
+        }
+    });
+    let cfg = client_config(&s, proxy.addr, None);
+    let (timeout, retry) = (cfg.lockstep_timeout, cfg.lockstep_retry);
+    let started = Instant::now();
+    let (outcome, log, rig) = control(&s, "FLC", cfg);
+    match outcome.unwrap() {
+        Outcome::Fault {
+            fault: Fault::NoAnswer { waited_ms, resends },
+            ..
+        } => {
+            let waited = Duration::from_millis(u64::from(waited_ms));
+            assert!(waited >= timeout && waited < 3 * timeout, "{waited:?}");
+            // At most one resend per retry interval; at least one.
+            let most = (waited.as_secs_f64() / retry.as_secs_f64()).ceil() as u32;
+            assert!(
+                resends >= 1 && resends <= most,
+                "{resends} resends in {waited:?}"
+            );
+            // The link's counter also counts the STOPs resent at the end.
+            assert!(counter(&rig, "resent") >= u64::from(resends));
+            let text = Fault::NoAnswer { waited_ms, resends }.to_string();
+            assert!(
+                text.starts_with("link lost") && text.contains("resends"),
+                "{text}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        (290..=300).contains(&log.len()),
+        "the log so far is kept: {} rows",
+        log.len()
+    );
+    assert!(started.elapsed() < Duration::from_secs(5));
+    drop(proxy);
+}
+
+#[test]
+fn a_restarted_controller_starts_at_once_after_the_watchdog_latched() {
+    // Controller A's commands stop reaching the plant after 200 (it died); the watchdog
+    // latches the safe state. Controller B, a new process at another address, says hello:
+    // the latched session ends at once and B's run starts, without waiting for the plant to
+    // give up on A (1000 silent periods, 4 s at this period).
+    let (_serial, s) = real_time(0.4);
+    let cfg = ServeConfig {
+        once: false,
+        idle_timeout: Some(Duration::from_secs(3)),
+        ..serve_config(&s, false, None)
+    };
+    let (addr, plant) = serve(&s, cfg);
+    let proxy = Proxy::start(addr, LIMIT, |dir, i, _| {
+        if dir == Dir::ToPlant && i > 50 {
+            Act::Drop
+        } else {
+            Act::Pass
+        }
+    });
+    let (outcome, _, _) = control(&s, "FLC", client_config(&s, proxy.addr, None));
+    assert!(
+        matches!(outcome, Ok(Outcome::Fault { fault: Fault::Plant { bits }, .. }) if bits == fault::WATCHDOG),
+        "{outcome:?}"
+    );
+    let restarted = Instant::now();
+    let (outcome, log, _) = control(&s, "FLC", client_config(&s, addr, None));
+    assert_eq!(outcome.unwrap(), Outcome::Completed);
+    assert_eq!(log.len(), 100);
+    // Hello every 100 ms, 100 periods of 4 ms: well under the old session's 4 s.
+    assert!(
+        restarted.elapsed() < Duration::from_millis(1500),
+        "{:?}",
+        restarted.elapsed()
+    );
+    drop(proxy);
+    let served = plant.join().unwrap();
+    assert_eq!(served.sessions.len(), 2);
+    assert_eq!(served.sessions[0].fault, fault::WATCHDOG);
+    assert!(
+        served.sessions[0]
+            .ended
+            .contains("a new controller said hello"),
+        "{}",
+        served.sessions[0].ended
+    );
 }
 
 #[test]

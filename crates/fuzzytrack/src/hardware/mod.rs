@@ -149,6 +149,14 @@ pub enum Fault {
         /// Periods without a sample.
         periods: u32,
     },
+    /// A lockstep plant did not answer the command, resent the whole time. No period passed
+    /// (in lockstep a period is a command answered), so none is counted.
+    NoAnswer {
+        /// How long the controller waited [ms].
+        waited_ms: u32,
+        /// How many times it resent the command meanwhile.
+        resends: u32,
+    },
     /// The plant reported a fault (its status bits).
     Plant {
         /// The plant's fault bits (see `docs/protocol.md`).
@@ -175,6 +183,11 @@ impl std::fmt::Display for Fault {
             Self::LinkLost { periods } => {
                 write!(f, "link lost: no sample for {periods} periods")
             }
+            Self::NoAnswer { waited_ms, resends } => write!(
+                f,
+                "link lost: the lockstep plant did not answer within {waited_ms} ms \
+                 ({resends} resends of the command)"
+            ),
             Self::Plant { bits } => write!(f, "the plant reported a fault (bits {bits:#010x})"),
             Self::Io { kind } => write!(f, "I/O error: {kind}"),
             Self::Device { code } => {

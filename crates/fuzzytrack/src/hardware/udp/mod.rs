@@ -392,9 +392,13 @@ impl Hardware for UdpRig {
                 let since = Instant::now();
                 let mut tries: u32 = 0;
                 while !self.receive_until(Instant::now() + self.config.lockstep_retry)? {
-                    if since.elapsed() >= self.config.lockstep_timeout {
-                        // In lockstep a period is a command answered: none was.
-                        return Err(Fault::LinkLost { periods: tries }.into());
+                    let waited = since.elapsed();
+                    if waited >= self.config.lockstep_timeout {
+                        return Err(Fault::NoAnswer {
+                            waited_ms: u32::try_from(waited.as_millis()).unwrap_or(u32::MAX),
+                            resends: tries,
+                        }
+                        .into());
                     }
                     tries = tries.saturating_add(1);
                     self.resent += 1;

@@ -222,6 +222,9 @@ enum Got {
     Repeat,
     /// The controller ended the run.
     Stop,
+    /// A new controller said hello after the watchdog latched the safe state (the old one is
+    /// gone): the session ends at once so that the new one starts.
+    Hello,
     /// Nothing before the deadline.
     Nothing,
 }
@@ -249,6 +252,10 @@ impl<H: Hardware + ?Sized> Plant<'_, H> {
                             got = Got::Stop;
                             break;
                         }
+                        Got::Hello => {
+                            got = Got::Hello;
+                            break;
+                        }
                         _ => {}
                     }
                 }
@@ -267,6 +274,11 @@ impl<H: Hardware + ?Sized> Plant<'_, H> {
                 Got::Repeat => {
                     self.send_state()?;
                     continue;
+                }
+                Got::Hello => {
+                    self.report.ended =
+                        "controller silent, safe state latched; a new controller said hello".into();
+                    return Ok(());
                 }
                 Got::Nothing if self.cfg.lockstep => {
                     self.report.ended =
@@ -388,11 +400,22 @@ impl<H: Hardware + ?Sized> Plant<'_, H> {
                 }
                 Err(e) => return Err(e.into()),
             };
+            let mut c = Command::new(n);
+            if self.latched & fault::WATCHDOG != 0
+                && protocol::decode_command(&self.inbuf[..len], n, self.cfg.key.as_ref(), &mut c)
+                    .is_ok()
+                && c.flags & flags::HELLO != 0
+                && c.session != self.state.session
+            {
+                // The controller was lost and the drive is at zero: a restarted one (any
+                // address; with a key, only one that holds it) need not wait for the session
+                // to time out.
+                return Ok(Got::Hello);
+            }
             if from != self.peer {
                 self.report.dropped[5] += 1;
                 continue;
             }
-            let mut c = Command::new(n);
             match protocol::decode_command(&self.inbuf[..len], n, self.cfg.key.as_ref(), &mut c) {
                 Err(Reject::Size) => self.report.dropped[0] += 1,
                 Err(Reject::Tag) => self.report.dropped[2] += 1,

@@ -8,6 +8,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
+mod common;
+use common::run_hint;
+
 fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
     c.env("NO_COLOR", "1").env_remove("SLURM_CPUS_PER_TASK");
@@ -360,4 +363,104 @@ fn bad_input_exits_2_naming_the_key() {
         assert!(stderr(&r).contains(expect), "{args:?}: {}", stderr(&r));
         assert!(!out.exists(), "{args:?}: nothing written for bad input");
     }
+}
+
+#[test]
+fn the_printed_compare_hints_run_the_tuned_scenario_as_tuned() {
+    // Tuned on the idealised rig into a relative folder whose name needs quoting: the hint on
+    // stderr, run as printed from the same folder, and the one in the tuned file, run as
+    // printed from the file's folder, must compare the tuned file (not the default scenario)
+    // on the idealised rig (not the twin), so that its PD reproduces the tuned objective.
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 0.5, Some(8));
+    let o = bin()
+        .current_dir(dir.path())
+        .args(["tune", s.to_str().unwrap(), "--out", "my tune", "--ideal"])
+        .args(["--controller", "PD", "--budget", "20", "--holdout", "0"])
+        .arg("--no-figures")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let folder = dir.path().join("my tune");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(folder.join("tune.json")).unwrap()).unwrap();
+    let objective = summary["controllers"][0]["tuned"]["objective"]
+        .as_f64()
+        .unwrap();
+    let tuned = std::fs::read_to_string(folder.join("tuned.toml")).unwrap();
+    for (message, after, cwd) in [
+        (stderr(&o), "run the tuned gains with ", dir.path()),
+        (tuned, "run it from its folder with ", folder.as_path()),
+    ] {
+        let c = run_hint(&message, after, cwd, &[]);
+        assert!(c.status.success(), "{}", stderr(&c));
+        let written: Vec<_> = std::fs::read_dir(cwd.join("results"))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        assert_eq!(written.len(), 1, "{written:?}");
+        let results: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(written[0].join("results.json")).unwrap(),
+        )
+        .unwrap();
+        let pd = &results["controllers"][0];
+        assert_eq!(pd["name"], "PD");
+        let rms: f64 = pd["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["error"]["rms_rad"].as_f64().unwrap())
+            .sum();
+        assert!(
+            (rms - objective).abs() <= 1e-12 * objective,
+            "{after}: the hint's compare gives {rms}, the tune {objective}"
+        );
+    }
+}
+
+#[test]
+fn side_by_side_simplexes_give_the_same_tune_for_any_thread_count() {
+    // Three simplexes in the polish: their points are evaluated in batches (one batch
+    // number for up to three rows), and the tune is the same, byte for byte, with one
+    // thread as with two.
+    let dir = tempfile::tempdir().unwrap();
+    let s = short_scenario(dir.path(), "s.toml", 1.0, Some(8));
+    let args = [
+        "--controller",
+        "PD",
+        "--budget",
+        "80",
+        "--simplexes",
+        "3",
+        "--holdout",
+        "0",
+        "--no-figures",
+    ];
+    let (one, two) = (dir.path().join("one"), dir.path().join("two"));
+    for (out, jobs) in [(&one, "1"), (&two, "2")] {
+        let o = tune(&s, out, &[&args[..], &["--jobs", jobs]].concat());
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let csv = std::fs::read_to_string(one.join("evaluations-PD.csv")).unwrap();
+    assert_eq!(
+        csv,
+        std::fs::read_to_string(two.join("evaluations-PD.csv")).unwrap()
+    );
+    for f in ["tuned.toml", "tune.md"] {
+        assert_eq!(
+            std::fs::read(one.join(f)).unwrap(),
+            std::fs::read(two.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let mut per_batch = std::collections::BTreeMap::<String, usize>::new();
+    for line in csv.lines().skip(1 + 32) {
+        *per_batch
+            .entry(line.split(',').nth(1).unwrap().to_owned())
+            .or_default() += 1;
+    }
+    assert!(
+        per_batch.values().filter(|&&n| n == 3).count() > per_batch.len() / 2,
+        "most polish batches hold one point of each simplex: {per_batch:?}"
+    );
 }

@@ -239,3 +239,136 @@ fn the_split_is_exact_and_too_small_a_polish_goes_to_the_swarm() {
     .unwrap_err();
     assert!(err.to_string().contains("polish"), "{err}");
 }
+
+/// Every batch of a search as (batch number, points' bits, batch size), evaluating each
+/// batch on `pool` (as the tune does) with `f` on the unit cube.
+fn trace(
+    settings: &OptimizerSettings,
+    d: usize,
+    budget: usize,
+    seed: u64,
+    pool: &rayon::ThreadPool,
+    f: impl Fn(&[f64]) -> f64 + Sync,
+) -> Vec<(usize, Vec<Vec<u64>>)> {
+    use rayon::prelude::*;
+    let mut batches = Vec::new();
+    let mut evaluate =
+        |_first: usize, g: usize, pts: &[Vec<f64>]| -> Result<Vec<f64>, Infallible> {
+            let costs: Vec<f64> = pool.install(|| pts.par_iter().map(|u| f(u)).collect());
+            batches.push((
+                g,
+                pts.iter()
+                    .map(|u| u.iter().map(|x| x.to_bits()).collect())
+                    .collect(),
+            ));
+            Ok(costs)
+        };
+    optimize::minimize(d, budget, settings, seed, &mut evaluate).unwrap();
+    batches
+}
+
+#[test]
+fn side_by_side_simplexes_batch_their_points_and_do_not_depend_on_threads() {
+    // Four simplexes on a rotated valley: after the swarm, the polish hands over batches of up
+    // to four points (one per simplex), so they can be evaluated in parallel; the sequence
+    // of points is the same, bit for bit, whatever the number of threads evaluating them and
+    // however the simplexes' threads are scheduled (repeated runs).
+    let c = [0.3, 0.7, 0.45, 0.6];
+    let f = |u: &[f64]| valley(u, &c);
+    let s = OptimizerSettings {
+        simplexes: 4,
+        ..OptimizerSettings::default()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let three = rayon::ThreadPoolBuilder::new()
+        .num_threads(3)
+        .build()
+        .unwrap();
+    let reference = trace(&s, 4, 400, 7, &one, f);
+    let total: usize = reference.iter().map(|(_, b)| b.len()).sum();
+    assert_eq!(total, 400, "the budget is exact");
+    let (swarm, _) = optimize::split(400, 4, &s);
+    let mut seen_points = 0;
+    let polish: Vec<usize> = reference
+        .iter()
+        .filter_map(|(_, b)| {
+            seen_points += b.len();
+            (seen_points > swarm).then_some(b.len())
+        })
+        .collect();
+    assert!(polish.iter().all(|&n| n <= 4 * (4 + 1)), "{polish:?}");
+    let steps = polish.iter().filter(|&&n| n == 4).count();
+    assert!(
+        steps * 2 > polish.len(),
+        "most polish batches hold one point of each of the four simplexes: {polish:?}"
+    );
+    for run in 0..6 {
+        let pool = if run % 2 == 0 { &three } else { &one };
+        assert_eq!(trace(&s, 4, 400, 7, pool, f), reference, "run {run}");
+    }
+    // One simplex is the serial polish: one point per batch after its first simplex.
+    let serial = OptimizerSettings {
+        simplexes: 1,
+        ..OptimizerSettings::default()
+    };
+    let t = trace(&serial, 4, 400, 7, &three, f);
+    let mut n = 0;
+    let sizes: Vec<usize> = t
+        .iter()
+        .filter_map(|(_, b)| {
+            n += b.len();
+            (n > swarm).then_some(b.len())
+        })
+        .collect();
+    assert_eq!(sizes[0], 4, "the first simplex's new vertices at once");
+    assert!(
+        sizes.iter().filter(|&&k| k == 1).count() * 2 > sizes.len(),
+        "{sizes:?}"
+    );
+}
+
+#[test]
+fn side_by_side_simplexes_still_walk_the_valley() {
+    // The valley of `the_polish_walks_a_narrow_valley_the_swarm_crawls` with three simplexes
+    // sharing the polish's evaluations (a third each, two of them starting away from the
+    // best point): each still improves on the swarm. The price of the parallel steps:
+    // measured 2026-12-15, three simplexes end at f = 0.03 to 15 where one ends at 6e-4 to
+    // 0.14 (seeds 1-6), because each walks a third as far along the valley.
+    let c = [0.8, -0.6, 0.5, 0.9, -0.3, 0.7];
+    let swarm_only = OptimizerSettings {
+        polish: 0.0,
+        ..OptimizerSettings::default()
+    };
+    let three = OptimizerSettings {
+        simplexes: 3,
+        ..OptimizerSettings::default()
+    };
+    for seed in 1..=6 {
+        let (_, ys, _) = run_with(&swarm_only, 6, -2.0, 2.0, 500, seed, |x| valley(x, &c));
+        let (x, y, n) = run_with(&three, 6, -2.0, 2.0, 500, seed, |x| valley(x, &c));
+        eprintln!("seed {seed}: swarm alone {ys:.2e}, three simplexes {y:.2e}");
+        assert_eq!(n, 500);
+        assert!(
+            y < ys,
+            "seed {seed}: {y:e} at {x:?} against the swarm alone {ys:e}"
+        );
+    }
+}
+
+#[test]
+fn no_simplex_is_refused() {
+    let s = OptimizerSettings {
+        simplexes: 0,
+        ..OptimizerSettings::default()
+    };
+    let mut evaluate = |_: usize, _: usize, p: &[Vec<f64>]| -> Result<Vec<f64>, Infallible> {
+        Ok(vec![0.0; p.len()])
+    };
+    assert!(matches!(
+        optimize::minimize(2, 100, &s, 1, &mut evaluate),
+        Err(optimize::OptimizeError::Settings(_))
+    ));
+}

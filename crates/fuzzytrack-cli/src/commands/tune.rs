@@ -88,6 +88,12 @@ pub struct TuneArgs {
     /// for every controller; 0: the swarm alone).
     #[arg(long, value_name = "SHARE", default_value_t = 0.6)]
     pub polish: f64,
+    /// Nelder–Mead simplexes of the polish side by side, from the best distinct points of the
+    /// swarm: their points are evaluated in parallel (a nominal polish then keeps M threads
+    /// busy), each simplex gets a share of the polish's evaluations; the result depends on M,
+    /// not on --jobs (the same for every controller).
+    #[arg(long, value_name = "M", default_value_t = 1)]
+    pub simplexes: usize,
     /// Threads [default: SLURM_CPUS_PER_TASK when set, else every core].
     #[arg(long, short, value_name = "J")]
     pub jobs: Option<usize>,
@@ -165,6 +171,7 @@ fn manifest(
         budget: a.budget,
         particles: a.particles,
         polish: a.polish,
+        simplexes: a.simplexes,
         seed: a.seed.to_string(),
         boxes: problems
             .iter()
@@ -326,6 +333,12 @@ pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
     };
     let problems = setup::problems(&scenario, base.as_deref(), &options, cases.as_ref())
         .map_err(tune_error)?;
+    if a.simplexes == 0 {
+        return Err(bad(format!(
+            "--simplexes {}: must be at least 1",
+            a.simplexes
+        )));
+    }
     if !(0.0..1.0).contains(&a.polish) {
         return Err(bad(format!(
             "--polish {}: must lie in [0, 1) (the share of the budget for Nelder–Mead)",
@@ -357,6 +370,7 @@ pub fn run(a: &TuneArgs) -> Result<ExitCode, CliError> {
         optimizer: OptimizerSettings {
             particles: a.particles,
             polish: a.polish,
+            simplexes: a.simplexes,
             ..OptimizerSettings::default()
         },
         seed: a.seed,
@@ -407,6 +421,7 @@ fn optimizer_text(a: &TuneArgs, dim: usize) -> String {
     let settings = OptimizerSettings {
         particles: a.particles,
         polish: a.polish,
+        simplexes: a.simplexes,
         ..OptimizerSettings::default()
     };
     let (swarm, polish) = fuzzytrack::tune::optimize::split(a.budget, dim, &settings);
@@ -417,9 +432,24 @@ fn optimizer_text(a: &TuneArgs, dim: usize) -> String {
     );
     if polish == 0 {
         pso
-    } else {
+    } else if a.simplexes == 1 {
         format!("{pso}, then argmin Nelder–Mead from the best point ({polish} evaluations)")
+    } else {
+        format!(
+            "{pso}, then {} argmin Nelder–Mead simplexes side by side from the best distinct points ({polish} evaluations)",
+            a.simplexes
+        )
     }
+}
+
+/// The command that compares the tuned scenario `file` as it was tuned (`--ideal` if so),
+/// runnable as printed from the current folder.
+fn compare_hint(file: &Path, a: &TuneArgs) -> String {
+    format!(
+        "fuzzytrack compare {}{}",
+        fuzzytrack::study::results::shell_path(file),
+        if a.ideal { " --ideal" } else { "" }
+    )
 }
 
 /// Writes the tuned scenario, the summary, the figures, the comparison and the hold-out.
@@ -496,7 +526,7 @@ fn finish(
         controllers,
     };
     let header = format!(
-        "Tuned by `fuzzytrack tune` from {} ({}): objective {}{}, {} evaluations per controller, {}, seed {}{}.\n\
+        "Tuned by `fuzzytrack tune` from {} ({}): objective {}{}, {} evaluations per controller, {}, seed {}; run it from its folder with `{}`.\n\
          Constraints: {}. Tuned gains are marked below; the rest of the file is unchanged.{}",
         scenario.origin,
         if a.ideal { "idealised rig" } else { "twin" },
@@ -509,11 +539,7 @@ fn finish(
         a.budget,
         optimizer,
         a.seed,
-        if a.ideal {
-            "; run it with `fuzzytrack compare --ideal`"
-        } else {
-            ""
-        },
+        compare_hint(Path::new("tuned.toml"), a),
         if m.constraints.is_empty() {
             "none beyond completing every run".to_owned()
         } else {
@@ -591,7 +617,11 @@ fn finish(
     let json = serde_json::to_string_pretty(&summary).context("cannot encode the summary")? + "\n";
     write("tune.md", md.as_bytes())?;
     write("tune.json", json.as_bytes())?;
-    term::note(&format!("fuzzytrack: tune written to {}", dir.display()));
+    term::note(&format!(
+        "fuzzytrack: tune written to {}; run the tuned gains with `{}`",
+        dir.display(),
+        compare_hint(&dir.join("tuned.toml"), a)
+    ));
     term::print_stdout(if a.json { &json } else { &md }).context("cannot write to stdout")?;
     let infeasible: Vec<&str> = summary
         .controllers

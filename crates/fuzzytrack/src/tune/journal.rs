@@ -249,6 +249,10 @@ pub struct BoxInfo {
     pub params: Vec<String>,
 }
 
+fn one() -> usize {
+    1
+}
+
 /// A tune's identity, written first into its folder; a resume must match it exactly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -279,6 +283,10 @@ pub struct Manifest {
     pub particles: usize,
     /// Share of the budget for the Nelder–Mead polish.
     pub polish: f64,
+    /// Simplexes of the polish side by side (1 in manifests written before there could be
+    /// more).
+    #[serde(default = "one")]
+    pub simplexes: usize,
     /// The swarm's seed (as a string: TOML integers are signed).
     pub seed: String,
     /// Each controller's search box.

@@ -13,8 +13,9 @@ CASES = [
     ("twin-nominal-tv1000", "twin, nominal, max(tv) <= 1000 V"),
     ("twin-nominal", "twin, nominal, no constraint"),
     ("ideal-nominal-tv1000", "ideal rig, nominal, max(tv) <= 1000 V"),
-    ("twin-robust-tv1000", "twin, robust, max(tv) <= 1000 V on every trial"),
-    ("ideal-robust-tv1000", "ideal rig, robust, max(tv) <= 1000 V on every trial"),
+    ("twin-robust-tv1000-k16", "twin, robust over 16 trials (PD and FLC), max(tv) <= 1000 V on every trial"),
+    ("twin-robust-tv1000", "twin, robust over 4 trials, max(tv) <= 1000 V on every trial"),
+    ("ideal-robust-tv1000", "ideal rig, robust over 4 trials, max(tv) <= 1000 V on every trial"),
 ]
 
 
@@ -32,8 +33,10 @@ def score(s):
     return s["status"]
 
 
-def tune_table(case, title, t):
+def tune_table(case, title, t, optimizer):
     out = [f"### {title} (`{case}`)", ""]
+    if t["optimizer"] != optimizer:
+        out += [f"Optimizer: {t['optimizer']}.", ""]
     if t["cases_per_evaluation"] > 1:
         out += [f"Objective: the {t['statistic']} over {t['cases']} of the robustness study.", ""]
     out.append(
@@ -72,15 +75,19 @@ def holdout_table(s, names):
         "|---|---|---|---|",
     ]
     for c in s["controllers"]:
+        label = c["name"]
+        if label not in names and not label.endswith("-given"):
+            label += " (paper's gains, not tuned in this case)"
         cells = []
         for j in c["joints"]:
             r = j["rms_rad"]
             cells.append(
                 f"{math.degrees(r['median']):.3f} ({math.degrees(r['p5']):.3f}–{math.degrees(r['p95']):.3f})"
             )
-        out.append(f"| {c['name']} | {' | '.join(cells)} | {c['failed']} of {c['runs']} |")
+        out.append(f"| {label} | {' | '.join(cells)} | {c['failed']} of {c['runs']} |")
     out.append("")
     pairs = [("FLC", "PD"), ("CTC", "FLC"), ("CTC", "PD"), ("SMC", "PD"), ("FLC-given", "PD-given")]
+    pairs = [(a, b) for a, b in pairs if a.removesuffix("-given") in names and b.removesuffix("-given") in names]
     pairs += [(n, f"{n}-given") for n in names]
     rows = []
     for a, b in pairs:
@@ -142,26 +149,27 @@ def budget_table(root):
 def main():
     root = sys.argv[1]
     out = []
-    for case, title in CASES:
-        path = os.path.join(root, case, "tune.json")
-        if not os.path.exists(path):
-            continue
-        t = json.load(open(path))
-        out += tune_table(case, title, t)
-        h = os.path.join(root, case, "holdout", "summary.json")
-        if os.path.exists(h):
-            out += holdout_table(json.load(open(h)), [c["name"] for c in t["controllers"]])
-    out += budget_table(root)
     first = None
     for case, _ in CASES:
         p = os.path.join(root, case, "tune.json")
         if os.path.exists(p):
             first = json.load(open(p))
             break
+    for case, title in CASES:
+        path = os.path.join(root, case, "tune.json")
+        if not os.path.exists(path):
+            continue
+        t = json.load(open(path))
+        out += tune_table(case, title, t, first["optimizer"])
+        h = os.path.join(root, case, "holdout", "summary.json")
+        if os.path.exists(h):
+            out += holdout_table(json.load(open(h)), [c["name"] for c in t["controllers"]])
+    out += budget_table(root)
     if first:
         out.insert(
             0,
-            f"Every case: {first['budget']} evaluations per controller, {first['optimizer']}, "
+            f"Every case: {first['budget']} evaluations per controller, {first['optimizer']} "
+            "(unless the case says otherwise), "
             f"seed {first['seed']}; objective `{first['objective']}` (eq. 29 summed over the two "
             "joints, from t = 2 s). TV: total variation of the command over 2–10 s, the larger "
             "joint. Tuned / paper < 1: the tune improved on the paper's gains.\n",

@@ -3,12 +3,13 @@
 # paper's scenario tuned with the same budget, optimizer and seed, on the twin and on the
 # idealised rig, nominally and over 4 trials of the robustness study (common random numbers),
 # under a chattering constraint (total variation of the command), the twin also without it,
-# and the headline case again at budget 1000; each case is validated on 100 fresh trials of
+# the headline case again at budget 1000, and the PD and the FLC over 16 trials (issue #11's
+# size; the four controllers at that size take about four times the machine time); each case is validated on 100 fresh trials of
 # the robustness study with sweep's paired statistics. Writes docs/results/fair/<case>/ (tune.md, tune.json, tuned.toml,
 # figures, compare, hold-out summaries) and the tables of docs/fair-comparison.md
 # (docs/results/fair/tables.md, copied between the doc's markers).
 #
-#   scripts/make-fair-comparison.sh     (JOBS=J threads in all, PAR=P cases at a time, TRIALS=K)
+#   scripts/make-fair-comparison.sh     (JOBS=J threads in all, PAR=P cases at a time, TRIALS=K, BIG_TRIALS=K)
 #
 # About 35 minutes on the 2-core machine while it was shared (load 15-19), 2 cases at a time.
 # Each case is resumed if its folder exists and was made from the same scenario and settings
@@ -26,12 +27,13 @@ jobs=${JOBS:-$(nproc)}
 budget=500
 seed=1
 span=3          # every gain searched over 3 decades either side of the paper's value
-trials=${TRIALS:-4}   # study trials per robust evaluation (each doubling doubles the robust tunes' time)
+trials=${TRIALS:-4}   # study trials per robust evaluation of the four (each doubling doubles their time)
+big_trials=${BIG_TRIALS:-16}   # the PD's and the FLC's robust tune
 holdout=100
 mkdir -p "$out"
 big=${BIG:-1000}   # the budget that measures how far from converged 500 evaluations are
 par=${PAR:-2}
-common=(--all --seed "$seed" --span "$span" --resume
+common=(--seed "$seed" --span "$span" --resume
         --jobs "$(( jobs / par > 0 ? jobs / par : 1 ))" --holdout-study robustness)
 # Exit code 1 means a controller found no feasible gains: that is a result, reported in tune.md.
 tune() {
@@ -49,12 +51,13 @@ tv() { echo "--constraint=max(tv) <= $1"; }   # total variation of the command o
 # count). The headline first (the chattering constraint of docs/fair-comparison.md), then the
 # robust tune, the idealised rig, the larger budget and the unconstrained tune.
 cases=(
-    "twin-nominal-tv1000 $(printf %q "$(tv 1000)") --holdout $holdout"
-    "twin-robust-tv1000 --robust robustness --trials $trials $(printf %q "$(tv 1000)") --holdout $holdout"
-    "ideal-nominal-tv1000 --ideal $(printf %q "$(tv 1000)") --holdout $holdout"
-    "ideal-robust-tv1000 --ideal --robust robustness --trials $trials $(printf %q "$(tv 1000)") --holdout $holdout"
-    "twin-nominal-tv1000-b$big $(printf %q "$(tv 1000)") --budget $big --holdout 0"
-    "twin-nominal --holdout $holdout"
+    "twin-nominal-tv1000 --all $(printf %q "$(tv 1000)") --holdout $holdout"
+    "twin-robust-tv1000 --all --robust robustness --trials $trials $(printf %q "$(tv 1000)") --holdout $holdout"
+    "ideal-nominal-tv1000 --all --ideal $(printf %q "$(tv 1000)") --holdout $holdout"
+    "ideal-robust-tv1000 --all --ideal --robust robustness --trials $trials $(printf %q "$(tv 1000)") --holdout $holdout"
+    "twin-nominal-tv1000-b$big --all $(printf %q "$(tv 1000)") --budget $big --holdout 0"
+    "twin-nominal --all --holdout $holdout"
+    "twin-robust-tv1000-k$big_trials --controller PD --controller FLC --robust robustness --trials $big_trials $(printf %q "$(tv 1000)") --holdout $holdout"
 )
 failed=0
 running=0

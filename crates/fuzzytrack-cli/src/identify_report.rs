@@ -284,6 +284,9 @@ pub struct InertialInfo {
     pub parallel_hz: f64,
     /// Residual standard deviation per joint [N m].
     pub residual_std_nm: Vec<f64>,
+    /// Whether the logs were processed with the values identified by output error (which are
+    /// then also the values held where the logs determine nothing), not the scenario's.
+    pub after_output_error: bool,
     /// Condition number of the base regressor.
     pub condition: Option<f64>,
 }
@@ -309,6 +312,9 @@ pub struct Report {
     pub inertial: Option<InertialInfo>,
     /// Why the inertial least squares could not run.
     pub inertial_error: Option<String>,
+    /// Joints of fit or validation logs whose residual at the estimate stays well above the
+    /// sensor's noise and quantisation.
+    pub residual_warnings: Vec<fuzzytrack::identify::floor::ResidualWarning>,
     /// Wall time of the whole identification [s].
     pub seconds: f64,
 }
@@ -383,6 +389,7 @@ impl Report {
                         cutoff_hz: f.cutoff_hz,
                         parallel_hz: f.parallel_hz,
                         residual_std_nm: f.residual_std.clone(),
+                        after_output_error: false,
                         condition: Some(f.condition).filter(|c| c.is_finite()),
                     }),
                     None,
@@ -399,6 +406,7 @@ impl Report {
             output_error,
             inertial,
             inertial_error,
+            residual_warnings: Vec::new(),
             seconds,
         }
     }
@@ -416,6 +424,23 @@ impl Report {
                 InitialMode::Log => "the first logged angles, at rest",
             }
         );
+        if !self.residual_warnings.is_empty() {
+            let _ = writeln!(s, "## Warnings\n");
+            for w in &self.residual_warnings {
+                let _ = writeln!(
+                    s,
+                    "- **Residual above the sensor's noise**: {}.",
+                    w.describe()
+                );
+            }
+            let _ = writeln!(
+                s,
+                "\nThe twin is simulated with quiet sensors, so with the right model a joint's \
+                 residual is its sensor's noise and quantisation; above {} times that, something \
+                 of the rig is missing from the model.\n",
+                fuzzytrack::identify::floor::RESIDUAL_FACTOR
+            );
+        }
         if let Some(f) = &self.output_error {
             self.markdown_output_error(&mut s, f);
         }
@@ -643,7 +668,23 @@ fn markdown_inertial(s: &mut String, i: &InertialInfo) {
         opt(i.condition),
         sources.join("; ")
     );
-    param_table(s, &i.params, "scenario");
+    if i.after_output_error {
+        let _ = writeln!(
+            s,
+            "The logs are processed with the rig's values identified above (drive, motor and \
+             sensor), which are also the values (the \"prior\") held where the logs determine \
+             nothing.\n"
+        );
+    }
+    param_table(
+        s,
+        &i.params,
+        if i.after_output_error {
+            "prior"
+        } else {
+            "scenario"
+        },
+    );
     unidentifiable(s, &i.uncertainty);
     if !i.no_effect.is_empty() {
         let _ = writeln!(

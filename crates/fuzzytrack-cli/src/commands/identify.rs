@@ -23,7 +23,7 @@ use clap::{Args, ValueEnum};
 use fuzzytrack::identify::scenario_out::{self, IdentifiedKey};
 use fuzzytrack::identify::{
     FitSettings, IdentifyError, InertialSettings, InitialMode, ParamSpec, RunLog, Twin, fit,
-    fit_inertial,
+    fit_inertial, floor,
 };
 use fuzzytrack::scenario::Scenario;
 
@@ -261,8 +261,39 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
             ));
         }
     }
+    // A residual well above what the sensors leave: the model lacks something the rig has.
+    let mut residual_warnings = Vec::new();
+    for r in &runs {
+        if let Some(rms) = r.rms(&r.simulated) {
+            residual_warnings.extend(floor::residual_warnings(
+                &scenario.rig.joints,
+                &r.file,
+                r.kind,
+                &rms,
+            ));
+        }
+    }
+    for w in &residual_warnings {
+        term::note(&format!("fuzzytrack: warning: {}", w.describe()));
+    }
     // The inertial least squares is reported, not fatal, when the logs cannot carry it (too
-    // few rows, a cut-off above what the sampling allows is bad input).
+    // few rows, a cut-off above what the sampling allows is bad input). After an output-error
+    // fit it processes the logs with the rig's identified values (the drive and sensor
+    // values that turn commands and readings into torques and angles) and holds what it
+    // cannot determine at them.
+    let inertial_scenario = match &output_error {
+        Some(f) => match twin.scenario_at(&f.estimate, &fit_logs[0]) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                term::note(&format!(
+                    "fuzzytrack: warning: the inertial least squares uses the scenario's values: \
+                     the identified ones do not make a scenario: {e}"
+                ));
+                None
+            }
+        },
+        None => None,
+    };
     let inertial = if a.no_inertial {
         None
     } else {
@@ -271,7 +302,11 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
             parallel_hz: a.parallel_hz,
             ..InertialSettings::default()
         };
-        match fit_inertial(&scenario, &fit_logs, &s) {
+        match fit_inertial(
+            inertial_scenario.as_ref().unwrap_or(&scenario),
+            &fit_logs,
+            &s,
+        ) {
             Ok(f) => Some(Ok(f)),
             Err(e @ IdentifyError::Param { .. }) => return Err(bad(e)),
             Err(e) => {
@@ -312,7 +347,7 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
         )
     };
 
-    let report = Report::new(
+    let mut report = Report::new(
         a,
         &scenario,
         apply_scenario,
@@ -322,6 +357,10 @@ pub fn run(a: &IdentifyArgs) -> Result<ExitCode, CliError> {
         &runs,
         started.elapsed().as_secs_f64(),
     );
+    report.residual_warnings = residual_warnings;
+    if let Some(i) = &mut report.inertial {
+        i.after_output_error = inertial_scenario.is_some();
+    }
     let json = serde_json::to_string_pretty(&report).map_err(failed)? + "\n";
     let md = report.markdown();
     out.write("report.json", json.as_bytes())?;

@@ -15,6 +15,9 @@
 //!   friction, with velocities and accelerations from zero-phase filtering of the measured
 //!   angles ([`filter`]) and the joint torques from the logged current or the motor model.
 //!
+//! A fit whose residual stays well above the sensors' noise and quantisation is reported:
+//! the model lacks something the rig has ([`floor`]).
+//!
 //! An exciting trajectory for such logs is a finite Fourier series per joint optimised for
 //! the condition number of the identification regressor within the rig's limits
 //! ([`excite`]).
@@ -24,6 +27,7 @@
 
 pub mod excite;
 pub mod filter;
+pub mod floor;
 pub mod inertial;
 pub mod log;
 pub mod output_error;

@@ -21,27 +21,7 @@ use fuzzytrack::model::chain::nalgebra::DMatrix;
 use fuzzytrack::scenario::{PAPER, Scenario};
 
 /// The excitation `fuzzytrack excite paper --periods 6` designs (docs/identification.md).
-const FOURIER: &str = "[[trajectory.joint]]
-kind = \"fourier\"
-offset_deg = -23.72582467
-frequency_hz = 0.1
-sin_deg = [-3.863587911, -2.379062691, 1.073537084, 0.538726826, 0.649238947]
-cos_deg = [0.003379878, -0.335374701, -0.687039092, -1.193661646, 1.064802284]
-duration = 60.0
-
-[[trajectory.joint]]
-kind = \"fourier\"
-offset_deg = 64.769727078
-frequency_hz = 0.1
-sin_deg = [3.897399384, -0.042113878, -0.344747684, -0.941522733, 0.197432471]
-cos_deg = [-4.122791717, 1.271230787, 1.297280479, -1.190740207, 0.256567502]
-duration = 60.0
-
-[initial]
-q_deg = [-24.873717947, 62.281273922]
-qd_deg_s = [0.0, 0.0]
-
-";
+const FOURIER: &str = include_str!("../../fuzzytrack/tests/data/paper-fourier-excitation.toml");
 
 /// The paper's scenario on the 60 s excitation.
 fn excited_paper() -> Scenario {

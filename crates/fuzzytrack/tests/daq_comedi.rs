@@ -21,7 +21,7 @@ use fuzzytrack::hardware::{Applied, Fault, Hardware, HardwareError, Sample, Twin
 use fuzzytrack::model::Robot;
 use fuzzytrack::safety::TripCause;
 use fuzzytrack::scenario::Scenario;
-use fuzzytrack::sim::{Channel, ControlLoop, Log, Outcome};
+use fuzzytrack::sim::{Channel, Log, Outcome};
 
 // ---- the simulated card ---------------------------------------------------------------------
 
@@ -496,14 +496,7 @@ fn wire_plant(s: &Scenario) -> Box<Plant> {
 fn control_on_card(s: &Scenario) -> (Outcome, Log) {
     let mut r = rig(s);
     r.configure().unwrap();
-    let mut control = ControlLoop::new(
-        2,
-        s.trajectory.clone(),
-        s.sim.period,
-        s.sim.samples(),
-        s.safety.clone(),
-    )
-    .unwrap();
+    let mut control = s.control_loop();
     let mut log = Log::with_capacity(2, s.sim.samples());
     let mut c = s.controller("FLC").unwrap().build().unwrap();
     let outcome = control.run(c.as_mut(), &mut r, &mut log).unwrap();
@@ -611,14 +604,7 @@ fn a_sensor_jump_trips_the_supervisor_and_leaves_the_safe_command_out() {
     s.sim.duration = 1.0;
     let mut r = rig(&s);
     r.configure().unwrap();
-    let mut control = ControlLoop::new(
-        2,
-        s.trajectory.clone(),
-        s.sim.period,
-        s.sim.samples(),
-        s.safety.clone(),
-    )
-    .unwrap();
+    let mut control = s.control_loop();
     let mut log = Log::with_capacity(2, s.sim.samples());
     let mut c = s.controller("FLC").unwrap().build().unwrap();
     // The arm held at its initial angles (10 and -10 deg); at period 50 joint 2's pot jumps

@@ -10,7 +10,6 @@ use fuzzytrack::hardware::Twin;
 use fuzzytrack::runtime::{self, TimingStats};
 use fuzzytrack::safety::SafetyConfig;
 use fuzzytrack::scenario::Scenario;
-use fuzzytrack::sim::ControlLoop;
 
 struct Counting;
 
@@ -60,14 +59,7 @@ fn real_time_cycles_allocate_nothing() {
             s.sim.clone(),
         )
         .unwrap();
-        let mut control = ControlLoop::new(
-            2,
-            s.trajectory.clone(),
-            s.sim.period,
-            s.sim.samples(),
-            s.safety.clone(),
-        )
-        .unwrap();
+        let mut control = s.control_loop();
         let mut controller = c.build().unwrap();
         let (mut sink, mut drain) = runtime::ring(2, 4, 1000);
         let mut stats = TimingStats::new(1_000_000);
@@ -140,14 +132,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
         )
         .unwrap();
         rig.configure().unwrap();
-        let mut control = ControlLoop::new(
-            2,
-            s.trajectory.clone(),
-            s.sim.period,
-            s.sim.samples(),
-            s.safety.clone(),
-        )
-        .unwrap();
+        let mut control = s.control_loop();
         let c = s.controller("FLC").unwrap();
         let mut controller = c.build().unwrap();
         let (mut sink, _drain) = runtime::ring(2, 4, 1000);

@@ -21,7 +21,7 @@ use fuzzytrack::hardware::udp::{UdpConfig, UdpRig};
 use fuzzytrack::hardware::{Hardware, Twin};
 use fuzzytrack::runtime::{self, RtConfig, RtPolicy, RtReport, TimingStats};
 use fuzzytrack::scenario::Scenario;
-use fuzzytrack::sim::{ControlLoop, Log, Outcome};
+use fuzzytrack::sim::{Log, Outcome};
 use serde::Serialize;
 
 use crate::output::{OutputDir, interrupt};
@@ -240,14 +240,7 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
     };
     let mut controller = named.build().expect("validated with the scenario");
     let n = s.rig.dof();
-    let mut control = ControlLoop::new(
-        n,
-        s.trajectory.clone(),
-        s.sim.period,
-        s.sim.samples(),
-        s.safety.clone(),
-    )
-    .map_err(|e| bad(format!("{}: {e}", s.origin)))?;
+    let mut control = s.control_loop();
     let internals = controller.internal_names().len();
     let (mut sink, drain) = runtime::ring(n, internals, 4096);
     let done = Arc::new(AtomicBool::new(false));

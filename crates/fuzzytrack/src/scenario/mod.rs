@@ -54,7 +54,7 @@ use crate::metrics::MetricsConfig;
 use crate::model::{Dynamics, Robot};
 use crate::rig::RigParams;
 use crate::safety::SafetyConfig;
-use crate::sim::{InitialState, SimConfig, Simulation};
+use crate::sim::{ControlLoop, InitialState, SimConfig, Simulation};
 use crate::trajectory::Trajectory;
 
 /// The paper's experiment, `scenarios/paper.toml`.
@@ -375,6 +375,20 @@ impl Scenario {
             self.sim.clone(),
         )
         .and_then(|s| s.with_safety(self.safety.clone()))
+        .expect("validated when the scenario was loaded")
+    }
+
+    /// The controller side of this scenario's loop (reference, safety supervisor, log
+    /// bookkeeping), for running one of its controllers against any hardware interface.
+    #[must_use]
+    pub fn control_loop(&self) -> ControlLoop {
+        ControlLoop::new(
+            self.rig.dof(),
+            self.trajectory.clone(),
+            self.sim.period,
+            self.sim.samples(),
+            self.safety.clone(),
+        )
         .expect("validated when the scenario was loaded")
     }
 

@@ -172,14 +172,7 @@ pub fn parts(s: &Scenario) -> (Twin<Robot>, ControlLoop, Log) {
     )
     .unwrap();
     let n = fuzzytrack::model::Dynamics::dof(&s.robot);
-    let control = ControlLoop::new(
-        n,
-        s.trajectory.clone(),
-        s.sim.period,
-        s.sim.samples(),
-        s.safety.clone(),
-    )
-    .unwrap();
+    let control = s.control_loop();
     (twin, control, Log::with_capacity(n, s.sim.samples()))
 }
 

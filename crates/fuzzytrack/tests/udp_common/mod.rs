@@ -16,7 +16,7 @@ use fuzzytrack::hardware::udp::{Key, UdpConfig, UdpRig};
 use fuzzytrack::hardware::{Applied, Hardware, HardwareError, Reading, Report, Sample, Twin};
 use fuzzytrack::model::Robot;
 use fuzzytrack::scenario::Scenario;
-use fuzzytrack::sim::{Channel, ControlLoop, Log, Outcome, StartError};
+use fuzzytrack::sim::{Channel, Log, Outcome, StartError};
 
 /// The paper's scenario cut to `seconds`.
 pub fn paper(seconds: f64) -> Scenario {
@@ -137,14 +137,7 @@ pub fn control(
     let n = s.rig.dof();
     let mut rig = UdpRig::new(config, n).unwrap();
     rig.configure().unwrap();
-    let mut control = ControlLoop::new(
-        n,
-        s.trajectory.clone(),
-        s.sim.period,
-        s.sim.samples(),
-        s.safety.clone(),
-    )
-    .unwrap();
+    let mut control = s.control_loop();
     let mut log = Log::with_capacity(n, s.sim.samples());
     let mut c = s.controller(controller).unwrap().build().unwrap();
     let outcome = control.run(c.as_mut(), &mut rig, &mut log);

@@ -90,15 +90,86 @@ fn real_time_cycles_allocate_nothing() {
     }
 }
 
+/// The controller's end of a UDP link that ends the run after `limit` fresh samples (by
+/// raising `stop`, as a signal would), so that the test counts cycles, not wall-clock time,
+/// and counts the round trips the rig reported, to check what the runtime recorded.
+struct StopAfter<'a, H> {
+    inner: H,
+    limit: u64,
+    fresh: u64,
+    round_trips: Cell<u64>,
+    stop: &'a AtomicI32,
+}
+
+impl<H: fuzzytrack::hardware::Hardware> fuzzytrack::hardware::Hardware for StopAfter<'_, H> {
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    fn has_truth(&self) -> bool {
+        self.inner.has_truth()
+    }
+    fn paces(&self) -> bool {
+        self.inner.paces()
+    }
+    fn activate(&mut self) -> Result<(), fuzzytrack::hardware::HardwareError> {
+        self.inner.activate()
+    }
+    fn read(
+        &mut self,
+        sample: &mut fuzzytrack::hardware::Sample,
+    ) -> Result<fuzzytrack::hardware::Reading, fuzzytrack::hardware::HardwareError> {
+        let r = self.inner.read(sample)?;
+        if r == fuzzytrack::hardware::Reading::Fresh {
+            self.fresh += 1;
+            if self.fresh == self.limit {
+                self.stop
+                    .store(STOP_SIGNAL, std::sync::atomic::Ordering::Relaxed);
+            }
+        }
+        Ok(r)
+    }
+    fn write(
+        &mut self,
+        command: &[f64],
+        applied: &mut fuzzytrack::hardware::Applied,
+    ) -> Result<fuzzytrack::hardware::Report, fuzzytrack::hardware::HardwareError> {
+        self.inner.write(command, applied)
+    }
+    fn last_applied(&mut self, applied: &mut fuzzytrack::hardware::Applied) {
+        self.inner.last_applied(applied);
+    }
+    fn round_trip_ns(&self) -> Option<i64> {
+        let rt = self.inner.round_trip_ns();
+        if rt.is_some() {
+            self.round_trips.set(self.round_trips.get() + 1);
+        }
+        rt
+    }
+    fn deactivate(&mut self, safe: &[f64]) {
+        self.inner.deactivate(safe);
+    }
+}
+
+/// The signal number `StopAfter` raises (SIGUSR1: not one a terminal sends by accident).
+const STOP_SIGNAL: i32 = 10;
+
 #[test]
 fn cycles_against_a_plant_over_udp_allocate_nothing() {
     // The twin served in another thread (its allocations are not counted here), lockstep and
-    // on its own clock; the controller's end of the link in this one.
+    // on its own clock; the controller's end of the link in this one. The run ends after a
+    // fixed count of cycles, not of wall-clock periods: on a loaded machine a controller on
+    // a plant's own clock answers fewer of its states, but it still does CYCLES cycles, each
+    // through the socket. Watchdog and link timeout are far beyond anything load can cause.
     use fuzzytrack::hardware::Hardware as _;
     use fuzzytrack::hardware::udp::server::{self, ServeConfig};
     use fuzzytrack::hardware::udp::{Key, UdpConfig, UdpRig};
+    const CYCLES: u64 = 60;
     let mut s = Scenario::paper();
-    s.sim.duration = 0.1;
+    // Long enough that the plant's clock cannot end the run before CYCLES cycles.
+    s.sim.duration = 30.0;
     for lockstep in [true, false] {
         let key = Key::new(b"a key of sixteen bytes or more").unwrap();
         let cfg = ServeConfig {
@@ -106,11 +177,11 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
             key: Some(key.clone()),
             lockstep,
             period: s.sim.period,
-            watchdog_periods: 50,
+            watchdog_periods: 100_000,
             fault_at: None,
             once: true,
-            idle_timeout: Some(std::time::Duration::from_secs(5)),
-            lockstep_timeout: std::time::Duration::from_secs(2),
+            idle_timeout: Some(std::time::Duration::from_secs(10)),
+            lockstep_timeout: std::time::Duration::from_secs(10),
         };
         let sock = server::bind(&cfg).unwrap();
         let addr = sock.local_addr().unwrap();
@@ -122,22 +193,29 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
         )
         .unwrap();
         let plant = std::thread::spawn(move || server::serve_on(&sock, &mut twin, &cfg, |_| {}));
-        let mut rig = UdpRig::new(
-            UdpConfig {
-                key: Some(key),
-                link_timeout_periods: 50,
-                ..UdpConfig::new(addr, s.sim.period)
-            },
-            2,
-        )
-        .unwrap();
-        rig.configure().unwrap();
+        let stop = AtomicI32::new(0);
+        let mut rig = StopAfter {
+            inner: UdpRig::new(
+                UdpConfig {
+                    key: Some(key),
+                    link_timeout_periods: 100_000,
+                    lockstep_timeout: std::time::Duration::from_secs(10),
+                    ..UdpConfig::new(addr, s.sim.period)
+                },
+                2,
+            )
+            .unwrap(),
+            limit: CYCLES,
+            fresh: 0,
+            round_trips: Cell::new(0),
+            stop: &stop,
+        };
+        rig.inner.configure().unwrap();
         let mut control = s.control_loop();
         let c = s.controller("FLC").unwrap();
         let mut controller = c.build().unwrap();
         let (mut sink, _drain) = runtime::ring(2, 4, 1000);
         let mut stats = TimingStats::new(1_000_000);
-        let stop = AtomicI32::new(0);
         control
             .start(controller.as_mut(), &mut rig, &mut sink)
             .unwrap();
@@ -152,8 +230,28 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
         );
         let after = allocations();
         assert_eq!(after - before, 0, "lockstep {lockstep}: {outcome}");
-        assert!(outcome.is_completed(), "lockstep {lockstep}: {outcome}");
-        assert!(stats.round_trip.count() > 50);
+        assert!(
+            matches!(
+                outcome,
+                fuzzytrack::sim::Outcome::Stopped {
+                    reason: fuzzytrack::sim::StopReason::Signal {
+                        signal: STOP_SIGNAL
+                    },
+                    ..
+                }
+            ),
+            "lockstep {lockstep}: {outcome}"
+        );
+        assert_eq!(stats.cycles, CYCLES, "lockstep {lockstep}");
+        // Every round trip the rig reported was recorded. In lockstep every state after the
+        // first reports the round trip of the command before it; against a plant on its own
+        // clock a state reports none until a command arrived in its period, which a loaded
+        // machine may never manage in CYCLES cycles.
+        let reported = rig.round_trips.get();
+        assert_eq!(stats.round_trip.count(), reported, "lockstep {lockstep}");
+        if lockstep {
+            assert_eq!(reported, CYCLES - 1);
+        }
         plant.join().unwrap().unwrap();
     }
 }

@@ -132,8 +132,23 @@ fn run_bounded(mut c: Command, within: Duration) -> (ExitStatus, String, Duratio
 fn control_against_a_lockstep_rig_reproduces_run_to_the_byte() {
     let dir = tempfile::tempdir().unwrap();
     let (ctl, run) = (dir.path().join("ctl"), dir.path().join("run"));
-    for key in [None, Some("a shared key for the lockstep test")] {
-        let mut plant = serve(&["--lockstep", "--once"], key);
+    let o = bin()
+        .args(["run", "-c", "FLC", "--out", run.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    // Angles, with and without a key, and the sensors' raw counts (`--counts`).
+    for (key, counts) in [
+        (None, false),
+        (Some("a shared key for the lockstep test"), false),
+        (None, true),
+    ] {
+        let args: &[&str] = if counts {
+            &["--lockstep", "--once", "--counts"]
+        } else {
+            &["--lockstep", "--once"]
+        };
+        let mut plant = serve(args, key);
         let _ = std::fs::remove_dir_all(&ctl);
         let (status, err, _) =
             run_bounded(control(plant.port, &ctl, &[], key), Duration::from_secs(60));
@@ -145,26 +160,62 @@ fn control_against_a_lockstep_rig_reproduces_run_to_the_byte() {
         if key.is_some() {
             assert!(err.contains("FLC"), "{err}");
         }
+        let a = std::fs::read(ctl.join("timeseries-FLC.csv")).unwrap();
+        let b = std::fs::read(run.join("timeseries-FLC.csv")).unwrap();
+        assert!(a == b, "the time series differ (counts {counts})");
+        assert_eq!(
+            std::fs::read(ctl.join("results.csv")).unwrap(),
+            std::fs::read(run.join("results.csv")).unwrap()
+        );
+        let (c, r) = (
+            json(&ctl.join("results.json")),
+            json(&run.join("results.json")),
+        );
+        assert_eq!(c["controllers"], r["controllers"]);
+        assert_eq!(c["rig"]["truth"], true);
+        assert_eq!(c["rig"]["link"]["dropped_kind"], 0);
+        assert_eq!(json(&ctl.join("timing.json"))["pacing"], "plant");
     }
+}
+
+#[test]
+fn raw_counts_need_sensors_with_counts_on_both_ends() {
+    // The idealised rig's sensors are exact: the plant refuses to serve counts ...
     let o = bin()
-        .args(["run", "-c", "FLC", "--out", run.to_str().unwrap()])
+        .args([
+            "rig",
+            "serve",
+            "--ideal",
+            "--counts",
+            "--listen",
+            "127.0.0.1:0",
+        ])
         .output()
         .unwrap();
-    assert!(o.status.success());
-    let a = std::fs::read(ctl.join("timeseries-FLC.csv")).unwrap();
-    let b = std::fs::read(run.join("timeseries-FLC.csv")).unwrap();
-    assert!(a == b, "the time series differ");
-    assert_eq!(
-        std::fs::read(ctl.join("results.csv")).unwrap(),
-        std::fs::read(run.join("results.csv")).unwrap()
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rig.joint[0].sensor") && err.contains("--ideal"),
+        "{err}"
     );
-    let (c, r) = (
-        json(&ctl.join("results.json")),
-        json(&run.join("results.json")),
+    // ... and a controller on it cannot convert a plant's counts: a clear error, exit 3.
+    let dir = tempfile::tempdir().unwrap();
+    let plant = serve(&["--lockstep", "--counts"], None);
+    let (status, err, took) = run_bounded(
+        control(
+            plant.port,
+            &dir.path().join("a"),
+            &["--ideal", "--start-timeout", "1"],
+            None,
+        ),
+        Duration::from_secs(10),
     );
-    assert_eq!(c["controllers"], r["controllers"]);
-    assert_eq!(c["rig"]["truth"], true);
-    assert_eq!(json(&ctl.join("timing.json"))["pacing"], "plant");
+    assert_eq!(status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("raw counts") && err.contains("rig.joint[0].sensor"),
+        "{err}"
+    );
+    assert!(took < Duration::from_secs(4), "{took:?}");
 }
 
 #[test]

@@ -170,7 +170,8 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
     let mut s = Scenario::paper();
     // Long enough that the plant's clock cannot end the run before CYCLES cycles.
     s.sim.duration = 30.0;
-    for lockstep in [true, false] {
+    // Also with the plant sending raw ADC counts, converted and differentiated here.
+    for (lockstep, counts) in [(true, false), (false, false), (true, true), (false, true)] {
         let key = Key::new(b"a key of sixteen bytes or more").unwrap();
         let cfg = ServeConfig {
             listen: "127.0.0.1:0".parse().unwrap(),
@@ -182,6 +183,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
             once: true,
             idle_timeout: Some(std::time::Duration::from_secs(10)),
             lockstep_timeout: std::time::Duration::from_secs(10),
+            counts,
         };
         let sock = server::bind(&cfg).unwrap();
         let addr = sock.local_addr().unwrap();
@@ -200,6 +202,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
                     key: Some(key),
                     link_timeout_periods: 100_000,
                     lockstep_timeout: std::time::Duration::from_secs(10),
+                    sensors: Some(s.rig.joints.clone()),
                     ..UdpConfig::new(addr, s.sim.period)
                 },
                 2,
@@ -229,7 +232,11 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
             &stop,
         );
         let after = allocations();
-        assert_eq!(after - before, 0, "lockstep {lockstep}: {outcome}");
+        assert_eq!(
+            after - before,
+            0,
+            "lockstep {lockstep}, counts {counts}: {outcome}"
+        );
         assert!(
             matches!(
                 outcome,
@@ -240,15 +247,19 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
                     ..
                 }
             ),
-            "lockstep {lockstep}: {outcome}"
+            "lockstep {lockstep}, counts {counts}: {outcome}"
         );
-        assert_eq!(stats.cycles, CYCLES, "lockstep {lockstep}");
+        assert_eq!(stats.cycles, CYCLES, "lockstep {lockstep}, counts {counts}");
         // Every round trip the rig reported was recorded. In lockstep every state after the
         // first reports the round trip of the command before it; against a plant on its own
         // clock a state reports none until a command arrived in its period, which a loaded
         // machine may never manage in CYCLES cycles.
         let reported = rig.round_trips.get();
-        assert_eq!(stats.round_trip.count(), reported, "lockstep {lockstep}");
+        assert_eq!(
+            stats.round_trip.count(),
+            reported,
+            "lockstep {lockstep}, counts {counts}"
+        );
         if lockstep {
             assert_eq!(reported, CYCLES - 1);
         }

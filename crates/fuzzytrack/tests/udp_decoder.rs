@@ -3,7 +3,7 @@
 
 use fuzzytrack::hardware::udp::Key;
 use fuzzytrack::hardware::udp::protocol::{
-    self, Command, MAX_JOINTS, MAX_PACKET, Reject, State, command_len, state_len,
+    self, Command, Kind, MAX_JOINTS, MAX_PACKET, Reject, State, command_len, state_len,
 };
 use proptest::prelude::*;
 
@@ -58,12 +58,15 @@ proptest! {
         tail in proptest::collection::vec(any::<u8>(), 0..MAX_PACKET),
         joints in 1usize..=MAX_JOINTS,
         state in any::<bool>(),
+        counts in any::<bool>(),
     ) {
-        // Past the magic, version and joint count, so that the body is read.
+        // Past the magic, version, joint count and kind (a state of angles or of raw counts),
+        // so that the body is read.
         let mut bytes = Vec::with_capacity(8 + tail.len());
         bytes.extend_from_slice(if state { b"FTst" } else { b"FTcm" });
         bytes.extend_from_slice(&1u16.to_le_bytes());
-        bytes.extend_from_slice(&(joints as u16).to_le_bytes());
+        bytes.push(joints as u8);
+        bytes.push(u8::from(state && counts));
         bytes.extend_from_slice(&tail);
         let len = if state { state_len(joints, false) } else { command_len(joints, false) };
         bytes.resize(len, 0x5A);
@@ -91,8 +94,16 @@ proptest! {
         seq in any::<u64>(),
         session in any::<u64>(),
         bit in any::<usize>(),
+        counts in proptest::option::of(proptest::collection::vec(any::<i64>(), MAX_JOINTS)),
     ) {
-        let s = a_state(n, &vals, seq, session);
+        let mut s = a_state(n, &vals, seq, session);
+        if let Some(c) = &counts {
+            // Raw counts: the position field holds them, the velocity field NaN.
+            s.kind = Kind::Counts;
+            s.counts[..n].copy_from_slice(&c[..n]);
+            s.q_meas = [f64::NAN; MAX_JOINTS];
+            s.qd_est[..n].fill(f64::NAN);
+        }
         let k = key();
         let mut buf = [0u8; MAX_PACKET + 1];
         let len = protocol::encode_state(&s, Some(&k), &mut buf);
@@ -183,6 +194,106 @@ fn a_state_is_not_a_command_and_the_joint_count_must_match() {
     );
     assert!(protocol::decode_state(&buf[..len], 0, None, &mut st).is_err());
     assert!(protocol::decode_state(&buf[..len], MAX_JOINTS + 1, None, &mut st).is_err());
+}
+
+/// A state of raw counts, one joint, no key: 56 + 56 bytes written out from the table of
+/// `docs/protocol.md`, not by the encoder.
+#[rustfmt::skip]
+const HAND_BUILT_COUNTS: [u8; 112] = [
+    b'F', b'T', b's', b't',                         //  0 magic
+    0x01, 0x00,                                     //  4 version 1
+    0x01,                                           //  6 joints 1
+    0x01,                                           //  7 kind 1: raw counts
+    0x88, 0x77, 0x66, 0x55, 0x44, 0x33, 0x22, 0x11, //  8 session 0x1122334455667788
+    0x07, 0, 0, 0, 0, 0, 0, 0,                      // 16 sequence 7
+    0xC0, 0xCF, 0x6A, 0, 0, 0, 0, 0,                // 24 plant time 7 ms = 7 000 000 ns
+    0x0C, 0, 0, 0,                                  // 32 status TRUTH | LOCKSTEP
+    0, 0, 0, 0,                                     // 36 fault none
+    0x00, 0x00, 0x80, 0x3F,                         // 40 success rate 1.0f32
+    0xFF, 0xFF, 0xFF, 0xFF,                         // 44 round trip unknown
+    0x08, 0x07, 0x06, 0x05, 0x04, 0x03, 0x02, 0x01, // 48 hello 0x0102030405060708
+    0x2E, 0xFB, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, // 56 counts -1234 (i64)
+    0, 0, 0, 0, 0, 0, 0xF8, 0x7F,                   // 64 qd_est NaN
+    0, 0, 0, 0, 0, 0, 0xD0, 0x3F,                   // 72 q 0.25
+    0, 0, 0, 0, 0, 0, 0xE0, 0xBF,                   // 80 qd -0.5
+    0, 0, 0, 0, 0, 0, 0x00, 0x40,                   // 88 dac 2.0
+    0, 0, 0, 0, 0, 0, 0xF8, 0x3F,                   // 96 drive 1.5
+    0, 0, 0, 0, 0, 0, 0x00, 0x00,                   // 104 current 0.0
+];
+
+#[test]
+fn a_hand_built_state_of_raw_counts_decodes_to_the_spec_s_values() {
+    let mut s = State::new(1);
+    protocol::decode_state(&HAND_BUILT_COUNTS, 1, None, &mut s).unwrap();
+    assert_eq!(s.kind, Kind::Counts);
+    assert_eq!(s.counts[0], -1234);
+    assert!(s.q_meas[0].is_nan() && s.qd_est[0].is_nan());
+    assert_eq!(
+        (s.session, s.seq, s.time_ns, s.status, s.fault, s.hello),
+        (
+            0x1122_3344_5566_7788,
+            7,
+            7_000_000,
+            12,
+            0,
+            0x0102_0304_0506_0708
+        )
+    );
+    assert_eq!((s.success_rate, s.round_trip_ns), (1.0, u32::MAX));
+    assert_eq!(
+        (s.q[0], s.qd[0], s.dac[0], s.drive[0], s.current[0]),
+        (0.25, -0.5, 2.0, 1.5, 0.0)
+    );
+    // The encoder writes the same bytes.
+    let mut buf = [0u8; MAX_PACKET];
+    let len = protocol::encode_state(&s, None, &mut buf);
+    assert_eq!(&buf[..len], &HAND_BUILT_COUNTS[..]);
+    // The paper's sensor chain (a 16-bit ADC on ±10 V, a 0.033 V/° potentiometer): the spec's
+    // `q = c lsb / S`, lsb = 20 V / 65536, worked out here in degrees.
+    let joint = fuzzytrack::rig::RigParams::paper().joints[0];
+    let want_deg = -1234.0 * (20.0 / 65536.0) / 0.033;
+    let q = joint.angle_of_counts(s.counts[0] as f64).unwrap();
+    assert!((q.to_degrees() - want_deg).abs() < 1e-12, "{q}");
+    assert!((want_deg - -11.411_72).abs() < 1e-5);
+}
+
+#[test]
+fn a_state_of_an_unknown_kind_or_size_is_refused() {
+    let mut s = State::new(1);
+    let before = s;
+    let mut bytes = HAND_BUILT_COUNTS;
+    bytes[7] = 2;
+    assert_eq!(
+        protocol::decode_state(&bytes, 1, None, &mut s),
+        Err(Reject::Kind)
+    );
+    assert_eq!(
+        protocol::decode_state(&HAND_BUILT_COUNTS[..111], 1, None, &mut s),
+        Err(Reject::Size)
+    );
+    let mut longer = HAND_BUILT_COUNTS.to_vec();
+    longer.push(0);
+    assert_eq!(
+        protocol::decode_state(&longer, 1, None, &mut s),
+        Err(Reject::Size)
+    );
+    bytes[7] = 1;
+    bytes[6] = 2;
+    assert_eq!(
+        protocol::decode_state(&bytes, 1, None, &mut s),
+        Err(Reject::Joints)
+    );
+    assert_eq!(
+        format!("{s:?}"),
+        format!("{before:?}"),
+        "unchanged when dropped"
+    );
+    // Kind 0 of the same bytes: an angle of whatever the counts' bits are as a float.
+    bytes[6] = 1;
+    bytes[7] = 0;
+    protocol::decode_state(&bytes, 1, None, &mut s).unwrap();
+    assert_eq!(s.kind, Kind::Angles);
+    assert_eq!(s.q_meas[0].to_bits(), -1234i64 as u64);
 }
 
 #[test]

@@ -138,6 +138,8 @@ fn hardware(a: &ControlArgs, s: &Scenario) -> Result<Box<dyn Hardware + Send>, C
             key: super::rig::key(a.key_file.as_deref())?,
             start_timeout: Duration::from_secs_f64(a.start_timeout),
             link_timeout_periods: a.link_timeout,
+            // For a plant that sends raw counts.
+            sensors: Some(s.rig.joints.clone()),
             ..UdpConfig::new(plant, s.sim.period)
         };
         return Ok(Box::new(

@@ -54,6 +54,11 @@ pub struct ServeArgs {
     /// Run on the idealised rig.
     #[arg(long)]
     pub ideal: bool,
+    /// Send each joint's position as its sensor's raw counts (the twin's ADC codes or encoder
+    /// counts) instead of angles and velocities; the controller converts them with the
+    /// scenario's sensor model and estimates the velocity (docs/protocol.md, kind 1).
+    #[arg(long)]
+    pub counts: bool,
 }
 
 fn bad(message: String) -> CliError {
@@ -92,6 +97,16 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
         .parse()
         .map_err(|e| bad(format!("--listen {}: {e} (HOST:PORT)", a.listen)))?;
     let key = key(a.key_file.as_deref())?;
+    let without_counts = s.rig.joints.iter().position(|j| !j.has_counts());
+    if let (true, Some(i)) = (a.counts, without_counts) {
+        return Err(bad(format!(
+            "--counts: {}: rig.joint[{i}].sensor reads no counts (an exact sensor, or an ADC \
+             with adc_bits = 0{}); raw counts need a potentiometer read by a quantising ADC, \
+             or an encoder",
+            s.origin,
+            if a.ideal { ", as --ideal makes it" } else { "" }
+        )));
+    }
     let mut twin = Twin::new(
         s.robot.clone(),
         s.rig.clone(),
@@ -109,6 +124,7 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
         once: a.once,
         idle_timeout: a.idle_timeout.map(Duration::from_secs_f64),
         lockstep_timeout: Duration::from_secs(2),
+        counts: a.counts,
     };
     let sock = server::bind(&cfg).map_err(|e| match e {
         server::ServeError::NeedsKey(m) => bad(format!("--listen: {m}")),
@@ -118,11 +134,12 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
         .local_addr()
         .map_err(|e| CliError::Unavailable(anyhow!("--listen {listen}: {e}")))?;
     term::note(&format!(
-        "fuzzytrack: serving the twin of {} ({} joints, {} ms, {}) on udp://{local}{}",
+        "fuzzytrack: serving the twin of {} ({} joints, {} ms, {}{}) on udp://{local}{}",
         s.name,
         s.rig.dof(),
         s.sim.period * 1e3,
         if a.realtime { "realtime" } else { "lockstep" },
+        if a.counts { ", raw counts" } else { "" },
         if cfg.key.is_some() {
             ", authenticated"
         } else {

@@ -45,6 +45,12 @@ pub struct Sample {
     pub q_meas: Vec<f64>,
     /// Estimated velocity [rad/s].
     pub qd_est: Vec<f64>,
+    /// The position sensor's raw reading in its counts (an integer: the ADC's signed code or
+    /// the encoder's count, see [`JointRigParams::measure_with_counts`]), where the hardware
+    /// has it; NaN otherwise.
+    ///
+    /// [`JointRigParams::measure_with_counts`]: crate::rig::JointRigParams::measure_with_counts
+    pub counts: Vec<f64>,
     /// True position [rad] where the hardware knows it (a simulated plant); otherwise the
     /// measured position (see [`Hardware::has_truth`]).
     pub q: Vec<f64>,
@@ -62,6 +68,7 @@ impl Sample {
             k: 0,
             q_meas: vec![0.0; dof],
             qd_est: vec![0.0; dof],
+            counts: vec![f64::NAN; dof],
             q: vec![0.0; dof],
             qd: vec![0.0; dof],
             applied: Applied::new(dof),

@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! read (period k):  q_meas,k = ADC(pot(q(t_k)))        qd_est,k = differentiator(q_meas)
+//!                   (and the ADC's or encoder's raw counts, for a plant serving counts)
 //!                   (one standard-normal draw per noisy joint, ChaCha8 from the seed)
 //! write (period k): applied = u_k, or u_(k-1) with a one-sample computation delay (u_(-1) = 0)
 //!                   v = drive(DAC(applied)) held on [t_k, t_(k+1))       (zero-order hold)
@@ -219,7 +220,7 @@ impl<D: Dynamics> Hardware for Twin<D> {
             } else {
                 0.0
             };
-            sample.q_meas[i] = joint.measure(self.x[i], noise);
+            (sample.q_meas[i], sample.counts[i]) = joint.measure_with_counts(self.x[i], noise);
             sample.qd_est[i] = self.differentiators[i].update(
                 &joint.velocity,
                 sample.q_meas[i],

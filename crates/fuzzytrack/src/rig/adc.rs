@@ -6,6 +6,11 @@
 //! v_read = lsb code
 //! ```
 //!
+//! `code` is the converter's raw reading (signed: two's complement, or an offset-binary
+//! card's sample minus `2^(bits-1)`); [`AdcParams::code`] and [`AdcParams::volts`] are the
+//! two halves of [`AdcParams::read`], for a plant that reports raw counts
+//! (`docs/protocol.md`).
+//!
 //! The paper's card (PCI-DAS6014) has 16 bits on ±10 V (`lsb = 0.305 mV`, about 0.0093° with
 //! the 0.033 V/° potentiometer) and an absolute accuracy of 8.984 mV at that range: the
 //! scenario's offset and gain error place the simulated card inside that bound.
@@ -69,18 +74,46 @@ impl AdcParams {
         }
     }
 
+    /// The raw reading of input voltage `v` with the noise sample `noise` [V] (already
+    /// scaled by `noise_rms`): an integer in `[-2^(bits-1), 2^(bits-1) - 1]`, held in an
+    /// `f64` (exact for any resolution up to 32 bits); `None` for an ideal converter.
+    #[inline]
+    #[must_use]
+    pub fn code(&self, v: f64, noise: f64) -> Option<f64> {
+        if self.bits == 0 {
+            return None;
+        }
+        let half = (1u64 << (self.bits - 1)) as f64;
+        Some(
+            (self.input(v, noise) / self.lsb())
+                .round()
+                .clamp(-half, half - 1.0),
+        )
+    }
+
+    /// The voltage [V] the software reads from the raw reading `code`.
+    #[inline]
+    #[must_use]
+    pub fn volts(&self, code: f64) -> f64 {
+        code * self.lsb()
+    }
+
     /// The reading [V] of input voltage `v` with the noise sample `noise` [V] (already scaled
-    /// by `noise_rms`).
+    /// by `noise_rms`): [`volts`](Self::volts) of [`code`](Self::code), or for an ideal
+    /// converter the input clipped to the range.
     #[inline]
     #[must_use]
     pub fn read(&self, v: f64, noise: f64) -> f64 {
-        let v_in = (1.0 + self.gain_error) * v + self.offset + noise;
-        if self.bits == 0 {
-            return v_in.clamp(-self.range, self.range);
+        match self.code(v, noise) {
+            Some(code) => self.volts(code),
+            None => self.input(v, noise).clamp(-self.range, self.range),
         }
-        let lsb = self.lsb();
-        let half = (1u64 << (self.bits - 1)) as f64;
-        (v_in / lsb).round().clamp(-half, half - 1.0) * lsb
+    }
+
+    /// The voltage at the converter's input: `(1 + g_err) v + v_off + n` [V].
+    #[inline]
+    fn input(&self, v: f64, noise: f64) -> f64 {
+        (1.0 + self.gain_error) * v + self.offset + noise
     }
 }
 
@@ -106,5 +139,12 @@ mod tests {
             ..a
         };
         assert_eq!(off.read(0.0, 0.0), 3.0 * lsb);
+        // The raw codes: signed, one per lsb, at the ends -32768 and 32767.
+        assert_eq!(a.code(0.6 * lsb, 0.0), Some(1.0));
+        assert_eq!(a.code(-2.6 * lsb, 0.0), Some(-3.0));
+        assert_eq!(a.code(11.0, 0.0), Some(32767.0));
+        assert_eq!(a.code(-11.0, 0.0), Some(-32768.0));
+        assert_eq!(a.volts(-3.0), -3.0 * lsb);
+        assert_eq!(AdcParams::IDEAL.code(1.0, 0.0), None);
     }
 }

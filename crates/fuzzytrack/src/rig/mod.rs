@@ -246,16 +246,55 @@ impl JointRigParams {
     #[inline]
     #[must_use]
     pub fn measure(&self, q: f64, noise: f64) -> f64 {
+        self.measure_with_counts(q, noise).0
+    }
+
+    /// [`measure`](Self::measure), and the sensor's raw reading in its counts: the ADC's
+    /// signed code ([`AdcParams::code`]) or the encoder's count, an integer held in an `f64`;
+    /// NaN for a sensor without counts (exact, or an ideal ADC). The angle is
+    /// [`angle_of_counts`](Self::angle_of_counts) of the counts, to the bit.
+    #[inline]
+    #[must_use]
+    pub fn measure_with_counts(&self, q: f64, noise: f64) -> (f64, f64) {
         match &self.sensor {
             PositionSensor::Potentiometer { pot, adc } => {
-                adc.read(pot.voltage(q), noise * adc.noise_rms) / pot.sensitivity
+                let (v, noise) = (pot.voltage(q), noise * adc.noise_rms);
+                match adc.code(v, noise) {
+                    Some(code) => (pot.angle(adc.volts(code)), code),
+                    None => (pot.angle(adc.read(v, noise)), f64::NAN),
+                }
             }
             PositionSensor::Encoder { counts_per_rev } => {
-                let d = std::f64::consts::TAU / counts_per_rev;
-                (q / d).floor() * d
+                let count = (q / encoder_step(*counts_per_rev)).floor();
+                (count * encoder_step(*counts_per_rev), count)
             }
-            PositionSensor::Exact => q,
+            PositionSensor::Exact => (q, f64::NAN),
         }
+    }
+
+    /// The measured angle [rad] of a raw reading in the sensor's counts (see
+    /// [`measure_with_counts`](Self::measure_with_counts)): `lsb c / S` for a potentiometer
+    /// read by an ADC of `bits` bits on `±range` (`lsb = 2 range / 2^bits`, `S` the nominal
+    /// V/rad), `2 pi c / counts_per_rev` for an encoder; `None` for a sensor without counts.
+    #[inline]
+    #[must_use]
+    pub fn angle_of_counts(&self, counts: f64) -> Option<f64> {
+        match &self.sensor {
+            PositionSensor::Potentiometer { pot, adc } if adc.bits > 0 => {
+                Some(pot.angle(adc.volts(counts)))
+            }
+            PositionSensor::Encoder { counts_per_rev } => {
+                Some(counts * encoder_step(*counts_per_rev))
+            }
+            _ => None,
+        }
+    }
+
+    /// Whether the position sensor reads in counts (a potentiometer read by a quantising ADC,
+    /// or an encoder).
+    #[must_use]
+    pub fn has_counts(&self) -> bool {
+        self.angle_of_counts(0.0).is_some()
     }
 
     /// Whether the position measurement draws noise.
@@ -263,6 +302,12 @@ impl JointRigParams {
     pub fn is_noisy(&self) -> bool {
         matches!(&self.sensor, PositionSensor::Potentiometer { adc, .. } if adc.noise_rms > 0.0)
     }
+}
+
+/// One count of an encoder of `counts_per_rev` counts per revolution [rad].
+#[inline]
+fn encoder_step(counts_per_rev: f64) -> f64 {
+    std::f64::consts::TAU / counts_per_rev
 }
 
 /// The whole rig: one [`JointRigParams`] per joint.

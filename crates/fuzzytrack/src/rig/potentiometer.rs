@@ -46,4 +46,12 @@ impl PotentiometerParams {
         let v_max = 0.5 * self.sensitivity * self.span;
         (self.sensitivity * q).clamp(-v_max, v_max)
     }
+
+    /// The angle [rad] the software reads from a voltage `v` [V]: `v / S`, with the nominal
+    /// sensitivity (the inverse of [`voltage`](Self::voltage) inside the span).
+    #[inline]
+    #[must_use]
+    pub fn angle(&self, v: f64) -> f64 {
+        v / self.sensitivity
+    }
 }

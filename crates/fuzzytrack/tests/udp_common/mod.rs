@@ -87,6 +87,7 @@ pub fn serve_config(s: &Scenario, lockstep: bool, key: Option<Key>) -> ServeConf
         once: true,
         idle_timeout: Some(Duration::from_secs(5)),
         lockstep_timeout: Duration::from_secs(2),
+        counts: false,
     }
 }
 
@@ -124,6 +125,7 @@ pub fn client_config(s: &Scenario, plant: SocketAddr, key: Option<Key>) -> UdpCo
         start_timeout: Duration::from_millis(1500),
         lockstep_retry: Duration::from_millis(2),
         lockstep_timeout: Duration::from_secs(1),
+        sensors: Some(s.rig.joints.clone()),
         ..UdpConfig::new(plant, s.sim.period)
     }
 }
@@ -193,6 +195,8 @@ pub enum Act {
     Corrupt(usize),
     /// Forward it, then these bytes as another packet.
     PassAnd(Vec<u8>),
+    /// Forward these bytes instead.
+    Replace(Vec<u8>),
 }
 
 /// Packets seen by the proxy.
@@ -308,6 +312,10 @@ impl Proxy {
                             stats.corrupted += 1;
                             packet[at % len] ^= 0xFF;
                             send(dir, packet, controller);
+                        }
+                        Act::Replace(other) => {
+                            stats.corrupted += 1;
+                            send(dir, &other, controller);
                         }
                         Act::PassAnd(extra) => {
                             stats.injected += 1;

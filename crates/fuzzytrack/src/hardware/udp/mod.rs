@@ -6,6 +6,15 @@
 //! Packets of the wrong size, magic, version or joint count, with a bad tag, of another
 //! session or with a sequence number not newer than the last one accepted are dropped and
 //! counted, never acted on. Nothing here allocates after `configure`.
+//!
+//! A plant may send its position sensors' raw counts instead of angles ([`protocol::Kind`]);
+//! the controller then converts them with the scenario's sensor model
+//! ([`JointRigParams::angle_of_counts`], the twin's own conversion) and estimates the velocity
+//! with the scenario's estimator over the samples' spacing, `(k - k_prev) T`:
+//!
+//! ```text
+//! q_meas,k = angle_of_counts(c_k)      qd_est,k = estimator(q_meas,k, q_meas,prev, (k - k_prev) T)
+//! ```
 
 pub mod protocol;
 pub mod server;
@@ -15,9 +24,10 @@ use std::os::fd::AsRawFd;
 use std::time::{Duration, Instant};
 
 pub use protocol::Key;
-use protocol::{Command, MAX_PACKET, Reject, State, flags, status};
+use protocol::{Command, Kind, MAX_PACKET, Reject, State, flags, status};
 
 use super::{Applied, Fault, Hardware, HardwareError, Reading, Report, Sample};
+use crate::rig::{DifferentiatorState, JointRigParams, VelocityEstimator};
 
 /// Settings of the controller's end.
 #[derive(Debug, Clone)]
@@ -37,6 +47,9 @@ pub struct UdpConfig {
     pub lockstep_retry: Duration,
     /// ... and give up after this long without one.
     pub lockstep_timeout: Duration,
+    /// The scenario's rig (each joint's position sensor and velocity estimator), to convert
+    /// the states of a plant that sends raw counts; `None` refuses such a plant.
+    pub sensors: Option<Vec<JointRigParams>>,
 }
 
 impl UdpConfig {
@@ -52,6 +65,7 @@ impl UdpConfig {
             link_timeout_periods: 10,
             lockstep_retry: Duration::from_millis(5),
             lockstep_timeout: Duration::from_secs(2),
+            sensors: None,
         }
     }
 }
@@ -125,6 +139,9 @@ pub struct Dropped {
     pub size: u64,
     /// Wrong magic, version or joint count.
     pub header: u64,
+    /// A kind of state this controller cannot use: unknown, raw counts it has no sensor model
+    /// for, or another kind than the session's first state.
+    pub kind: u64,
     /// Bad tag.
     pub tag: u64,
     /// Another session.
@@ -157,6 +174,42 @@ pub struct UdpRig {
     dropped: Dropped,
     resent: u64,
     stale_periods: u64,
+    /// The kind of the session's states (fixed by its first state).
+    kind: Option<Kind>,
+    /// Why the last state of raw counts was refused.
+    refused: Option<Refusal>,
+    differentiators: Vec<DifferentiatorState>,
+    /// Sequence number of the last state converted from counts.
+    last_converted: Option<u64>,
+}
+
+/// Why a controller cannot use a plant's raw counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Refusal {
+    /// No sensor model was given.
+    NoModel,
+    /// The joint's sensor has no counts.
+    NoCounts(usize),
+    /// The joint's velocity estimator needs the true velocity, which the plant does not send.
+    NeedsTruth(usize),
+}
+
+impl Refusal {
+    fn explain(self, plant: &str) -> String {
+        let head = format!("{plant} sends its sensors' raw counts (docs/protocol.md, kind 1)");
+        match self {
+            Self::NoModel => format!("{head}, and this controller has no sensor model for them"),
+            Self::NoCounts(i) => format!(
+                "{head}, but the scenario's rig.joint[{i}].sensor reads no counts (exact, or an \
+                 ADC without bits): run the controller on the plant's scenario"
+            ),
+            Self::NeedsTruth(i) => format!(
+                "{head}, but the scenario's rig.joint[{i}].velocity is exact, which needs the \
+                 true velocity, and the plant does not send it: use backward_difference or \
+                 filtered"
+            ),
+        }
+    }
 }
 
 impl UdpRig {
@@ -170,6 +223,12 @@ impl UdpRig {
             return Err(format!(
                 "{dof} joints: the protocol carries 1 to {}",
                 protocol::MAX_JOINTS
+            ));
+        }
+        if let Some(sensors) = config.sensors.as_ref().filter(|s| s.len() != dof) {
+            return Err(format!(
+                "a sensor model of {} joints for {dof} joints",
+                sensors.len()
             ));
         }
         Ok(Self {
@@ -194,6 +253,10 @@ impl UdpRig {
             dropped: Dropped::default(),
             resent: 0,
             stale_periods: 0,
+            kind: None,
+            refused: None,
+            differentiators: vec![DifferentiatorState::default(); dof],
+            last_converted: None,
         })
     }
 
@@ -201,6 +264,12 @@ impl UdpRig {
     #[must_use]
     pub fn dropped(&self) -> Dropped {
         self.dropped
+    }
+
+    /// The kind of the session's states (angles or raw counts), once the first one came.
+    #[must_use]
+    pub fn kind(&self) -> Option<Kind> {
+        self.kind
     }
 
     /// Whether the plant runs in lockstep.
@@ -242,18 +311,71 @@ impl UdpRig {
         match protocol::decode_state(&self.buf[..len], self.dof, key, &mut s) {
             Err(Reject::Size) => self.dropped.size += 1,
             Err(Reject::Tag) => self.dropped.tag += 1,
+            Err(Reject::Kind) => self.dropped.kind += 1,
             Err(_) => self.dropped.header += 1,
             Ok(()) if s.hello != self.hello || (self.session != 0 && s.session != self.session) => {
                 self.dropped.session += 1;
             }
             Ok(()) if self.newest().is_some_and(|l| s.seq <= l) => self.dropped.stale += 1,
+            Ok(()) if !self.usable(&s) => self.dropped.kind += 1,
             Ok(()) => {
+                self.kind = Some(s.kind);
                 self.state = s;
                 self.received = Some(s.seq);
                 return true;
             }
         }
         false
+    }
+
+    /// Whether a state's kind is the session's and, for raw counts, whether the sensor model
+    /// converts them (else the reason is kept for the error at start).
+    fn usable(&mut self, s: &State) -> bool {
+        if self.kind.is_some_and(|k| k != s.kind) {
+            return false;
+        }
+        if s.kind == Kind::Counts {
+            self.refused = self.counts_refusal(s.status & status::TRUTH != 0);
+            return self.refused.is_none();
+        }
+        true
+    }
+
+    fn counts_refusal(&self, truth: bool) -> Option<Refusal> {
+        let Some(sensors) = &self.config.sensors else {
+            return Some(Refusal::NoModel);
+        };
+        sensors.iter().enumerate().find_map(|(i, j)| {
+            if !j.has_counts() {
+                Some(Refusal::NoCounts(i))
+            } else if j.velocity == VelocityEstimator::Exact && !truth {
+                Some(Refusal::NeedsTruth(i))
+            } else {
+                None
+            }
+        })
+    }
+
+    /// The measured angles and estimated velocities of the state of raw counts in
+    /// `self.state`, into `sample`.
+    fn convert(&mut self, sample: &mut Sample) {
+        let s = &self.state;
+        let sensors = self.config.sensors.as_deref().unwrap_or_default();
+        // The spacing of the samples: one period, or more after states the plant sent and
+        // this controller did not answer.
+        let gap = self
+            .last_converted
+            .map_or(1, |last| s.seq.saturating_sub(last).max(1));
+        self.last_converted = Some(s.seq);
+        let dt = gap as f64 * self.config.period;
+        for (i, joint) in sensors.iter().enumerate() {
+            let counts = s.counts[i] as f64;
+            let q = joint.angle_of_counts(counts).unwrap_or(f64::NAN);
+            let qd_true = if self.truth { s.qd[i] } else { f64::NAN };
+            sample.counts[i] = counts;
+            sample.q_meas[i] = q;
+            sample.qd_est[i] = self.differentiators[i].update(&joint.velocity, q, qd_true, dt);
+        }
     }
 
     /// The sequence number of the newest state accepted (consumed or not).
@@ -324,6 +446,7 @@ impl Hardware for UdpRig {
         vec![
             ("dropped_size", d.size),
             ("dropped_header", d.header),
+            ("dropped_kind", d.kind),
             ("dropped_tag", d.tag),
             ("dropped_session", d.session),
             ("dropped_stale", d.stale),
@@ -359,6 +482,12 @@ impl Hardware for UdpRig {
         self.hello = protocol::fresh_nonce();
         self.last_seq = None;
         self.received = None;
+        self.kind = None;
+        self.refused = None;
+        self.last_converted = None;
+        for d in &mut self.differentiators {
+            d.reset();
+        }
         self.command = Command::new(self.dof);
         self.encode(flags::HELLO);
         while start.elapsed() < self.config.start_timeout {
@@ -373,6 +502,9 @@ impl Hardware for UdpRig {
                 self.silent_periods = 0;
                 return Ok(());
             }
+        }
+        if let Some(r) = self.refused {
+            return Err(HardwareError::Setup(r.explain(&self.name)));
         }
         Err(Fault::NoPlant {
             waited_ms: start.elapsed().as_millis() as u32,
@@ -426,14 +558,20 @@ impl Hardware for UdpRig {
         self.round_trip = (s.round_trip_ns != u32::MAX).then_some(i64::from(s.round_trip_ns));
         let n = self.dof;
         sample.k = s.seq;
-        sample.q_meas.copy_from_slice(&s.q_meas[..n]);
-        sample.qd_est.copy_from_slice(&s.qd_est[..n]);
+        if s.kind == Kind::Counts {
+            self.convert(sample);
+        } else {
+            sample.q_meas.copy_from_slice(&s.q_meas[..n]);
+            sample.qd_est.copy_from_slice(&s.qd_est[..n]);
+            sample.counts.fill(f64::NAN);
+        }
+        let s = &self.state;
         if self.truth {
             sample.q.copy_from_slice(&s.q[..n]);
             sample.qd.copy_from_slice(&s.qd[..n]);
         } else {
-            sample.q.copy_from_slice(&s.q_meas[..n]);
-            sample.qd.copy_from_slice(&s.qd_est[..n]);
+            sample.q.copy_from_slice(&sample.q_meas);
+            sample.qd.copy_from_slice(&sample.qd_est);
         }
         sample.applied.dac.copy_from_slice(&s.dac[..n]);
         sample.applied.drive.copy_from_slice(&s.drive[..n]);

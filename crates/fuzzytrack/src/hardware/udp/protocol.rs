@@ -3,10 +3,12 @@
 //!
 //! ```text
 //! state (plant -> controller), 56 + 56 n bytes (+ 32 with a key):
-//!   0  magic "FTst"   4 version u16 = 1   6 joints u16   8 session u64   16 seq u64
+//!   0  magic "FTst"   4 version u16 = 1   6 joints u8   7 kind u8 (0 angles, 1 counts)
+//!   8  session u64    16 seq u64
 //!  24  plant time [ns] u64   32 status u32   36 fault u32   40 success rate f32
 //!  44  round trip [ns] u32   48 hello nonce u64
-//!  56  per joint: q_meas qd_est q qd dac drive current (f64 x 7)
+//!  56  per joint: q_meas qd_est q qd dac drive current (f64 x 7); of kind 1, q_meas is
+//!      the sensor's raw counts (i64) and qd_est NaN
 //! command (controller -> plant), 32 + 8 n bytes (+ 32 with a key):
 //!   0  magic "FTcm"   4 version u16 = 1   6 joints u16   8 session u64 (the nonce in a
 //!      HELLO)   16 seq (echo) u64
@@ -62,6 +64,39 @@ pub mod fault {
     pub const INJECTED: u32 = 1 << 3;
 }
 
+/// What the position field of a state holds (byte 7 of the header).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Kind {
+    /// `q_meas` [rad] and `qd_est` [rad/s], as the plant's sensor chain made them (kind 0).
+    #[default]
+    Angles,
+    /// The position sensor's raw counts (i64) in place of `q_meas`, and NaN in place of
+    /// `qd_est`: the controller converts them with its sensor model and estimates the
+    /// velocity (kind 1).
+    Counts,
+}
+
+impl Kind {
+    /// Its byte in the header.
+    #[must_use]
+    pub fn code(self) -> u8 {
+        match self {
+            Self::Angles => 0,
+            Self::Counts => 1,
+        }
+    }
+
+    /// From its byte in the header.
+    #[must_use]
+    pub fn from_code(code: u8) -> Option<Self> {
+        match code {
+            0 => Some(Self::Angles),
+            1 => Some(Self::Counts),
+            _ => None,
+        }
+    }
+}
+
 /// Flags of a command packet.
 pub mod flags {
     /// The controller asks to start (sent before the first state arrives).
@@ -81,6 +116,8 @@ pub enum Reject {
     Version,
     /// Another joint count.
     Joints,
+    /// A kind of state this receiver does not know (see [`Kind`]).
+    Kind,
     /// The tag does not match (corrupted, or another key).
     Tag,
 }
@@ -182,8 +219,12 @@ pub struct State {
     /// Round trip of the last command as the plant measured it (state sent to command
     /// received) [ns]; `u32::MAX` unknown.
     pub round_trip_ns: u32,
-    /// Measured position [rad].
+    /// What the position field holds.
+    pub kind: Kind,
+    /// Measured position [rad] (of [`Kind::Angles`]; NaN once decoded from counts).
     pub q_meas: [f64; MAX_JOINTS],
+    /// The position sensor's raw counts (of [`Kind::Counts`]; 0 otherwise).
+    pub counts: [i64; MAX_JOINTS],
     /// Estimated velocity [rad/s].
     pub qd_est: [f64; MAX_JOINTS],
     /// True position [rad] (with [`status::TRUTH`]), else NaN.
@@ -212,7 +253,9 @@ impl State {
             fault: 0,
             success_rate: 1.0,
             round_trip_ns: u32::MAX,
+            kind: Kind::Angles,
             q_meas: [f64::NAN; MAX_JOINTS],
+            counts: [0; MAX_JOINTS],
             qd_est: [f64::NAN; MAX_JOINTS],
             q: [f64::NAN; MAX_JOINTS],
             qd: [f64::NAN; MAX_JOINTS],
@@ -264,6 +307,14 @@ fn put_u64(b: &mut [u8], at: usize, v: u64) {
 fn put_f64(b: &mut [u8], at: usize, v: f64) {
     b[at..at + 8].copy_from_slice(&v.to_le_bytes());
 }
+fn put_i64(b: &mut [u8], at: usize, v: i64) {
+    b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+}
+fn get_i64(b: &[u8], at: usize) -> i64 {
+    let mut a = [0; 8];
+    a.copy_from_slice(&b[at..at + 8]);
+    i64::from_le_bytes(a)
+}
 fn get_u16(b: &[u8], at: usize) -> u16 {
     u16::from_le_bytes([b[at], b[at + 1]])
 }
@@ -292,7 +343,8 @@ fn seal(buf: &mut [u8], body: usize, key: Option<&Key>) -> usize {
     }
 }
 
-/// The common checks: length, magic, version, joints, tag.
+/// The common checks: length, magic, version, joints, tag. A state's joint count is the
+/// byte at 6 (the byte at 7 is its [`Kind`]); a command's is the u16 at 6.
 fn open(
     buf: &[u8],
     magic: [u8; 4],
@@ -309,7 +361,12 @@ fn open(
     if get_u16(buf, 4) != VERSION {
         return Err(Reject::Version);
     }
-    if usize::from(get_u16(buf, 6)) != joints {
+    let n = if magic == STATE_MAGIC {
+        usize::from(buf[6])
+    } else {
+        usize::from(get_u16(buf, 6))
+    };
+    if n != joints {
         return Err(Reject::Joints);
     }
     if let Some(k) = key {
@@ -326,7 +383,8 @@ pub fn encode_state(s: &State, key: Option<&Key>, buf: &mut [u8]) -> usize {
     let n = s.joints;
     buf[..4].copy_from_slice(&STATE_MAGIC);
     put_u16(buf, 4, VERSION);
-    put_u16(buf, 6, n as u16);
+    buf[6] = n as u8;
+    buf[7] = s.kind.code();
     put_u64(buf, 8, s.session);
     put_u64(buf, 16, s.seq);
     put_u64(buf, 24, s.time_ns);
@@ -337,19 +395,21 @@ pub fn encode_state(s: &State, key: Option<&Key>, buf: &mut [u8]) -> usize {
     put_u64(buf, 48, s.hello);
     for i in 0..n {
         let at = STATE_HEADER + STATE_JOINT * i;
-        for (j, v) in [
-            s.q_meas[i],
-            s.qd_est[i],
-            s.q[i],
-            s.qd[i],
-            s.dac[i],
-            s.drive[i],
-            s.current[i],
-        ]
-        .into_iter()
-        .enumerate()
+        match s.kind {
+            Kind::Angles => {
+                put_f64(buf, at, s.q_meas[i]);
+                put_f64(buf, at + 8, s.qd_est[i]);
+            }
+            Kind::Counts => {
+                put_i64(buf, at, s.counts[i]);
+                put_f64(buf, at + 8, f64::NAN);
+            }
+        }
+        for (j, v) in [s.q[i], s.qd[i], s.dac[i], s.drive[i], s.current[i]]
+            .into_iter()
+            .enumerate()
         {
-            put_f64(buf, at + 8 * j, v);
+            put_f64(buf, at + 16 + 8 * j, v);
         }
     }
     seal(buf, STATE_HEADER + STATE_JOINT * n, key)
@@ -375,7 +435,9 @@ pub fn decode_state(
         joints,
         key,
     )?;
+    let kind = Kind::from_code(buf[7]).ok_or(Reject::Kind)?;
     s.joints = joints;
+    s.kind = kind;
     s.session = get_u64(buf, 8);
     s.seq = get_u64(buf, 16);
     s.time_ns = get_u64(buf, 24);
@@ -386,7 +448,16 @@ pub fn decode_state(
     s.hello = get_u64(buf, 48);
     for i in 0..joints {
         let at = STATE_HEADER + STATE_JOINT * i;
-        s.q_meas[i] = get_f64(buf, at);
+        match kind {
+            Kind::Angles => {
+                s.q_meas[i] = get_f64(buf, at);
+                s.counts[i] = 0;
+            }
+            Kind::Counts => {
+                s.q_meas[i] = f64::NAN;
+                s.counts[i] = get_i64(buf, at);
+            }
+        }
         s.qd_est[i] = get_f64(buf, at + 8);
         s.q[i] = get_f64(buf, at + 16);
         s.qd[i] = get_f64(buf, at + 24);

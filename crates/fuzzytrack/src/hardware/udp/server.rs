@@ -3,7 +3,8 @@
 //!
 //! ```text
 //! wait      for a HELLO (valid, and with the key if there is one); new session, period 0
-//! each k    state k: the hardware's sample, what it applied over period k-1, status bits
+//! each k    state k: the hardware's sample (angles, or with `counts` the sensors' raw
+//!           counts), what it applied over period k-1, status bits
 //! lockstep  the command echoing k steps the plant one period; a repeat of k-1 gets state k
 //!           again; STOP ends the session
 //! realtime  every T on the plant's own clock: the command echoing k (if it came in time)
@@ -15,7 +16,7 @@
 use std::net::{SocketAddr, UdpSocket};
 use std::time::{Duration, Instant};
 
-use super::protocol::{self, Command, Key, MAX_PACKET, Reject, State, fault, flags, status};
+use super::protocol::{self, Command, Key, Kind, MAX_PACKET, Reject, State, fault, flags, status};
 use crate::hardware::{Applied, Hardware, HardwareError, Sample};
 use crate::runtime::clock;
 
@@ -40,6 +41,10 @@ pub struct ServeConfig {
     pub idle_timeout: Option<Duration>,
     /// In lockstep, end a session after this long without a command.
     pub lockstep_timeout: Duration,
+    /// Send the position sensors' raw counts ([`Kind::Counts`], from [`Sample::counts`])
+    /// instead of angles and velocities. A joint whose hardware has no counts latches the
+    /// DEVICE fault at once.
+    pub counts: bool,
 }
 
 /// What one session saw.
@@ -347,8 +352,21 @@ impl<H: Hardware + ?Sized> Plant<'_, H> {
         let s = &mut self.state;
         s.seq = k;
         s.time_ns = (k as f64 * self.cfg.period * 1e9).round() as u64;
-        s.q_meas[..n].copy_from_slice(&self.sample.q_meas);
-        s.qd_est[..n].copy_from_slice(&self.sample.qd_est);
+        if self.cfg.counts {
+            s.kind = Kind::Counts;
+            for (c, &v) in s.counts[..n].iter_mut().zip(&self.sample.counts) {
+                // Whole numbers: the cast is exact. A reading without counts cannot be sent.
+                if v.is_finite() && v.abs() < 9.0e15 {
+                    *c = v as i64;
+                } else {
+                    *c = 0;
+                    self.latched |= fault::DEVICE;
+                }
+            }
+        } else {
+            s.q_meas[..n].copy_from_slice(&self.sample.q_meas);
+            s.qd_est[..n].copy_from_slice(&self.sample.qd_est);
+        }
         let truth = self.hw.has_truth();
         if truth {
             s.q[..n].copy_from_slice(&self.sample.q);

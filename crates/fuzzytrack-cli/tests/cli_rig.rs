@@ -345,3 +345,66 @@ fn other_addresses_than_loopback_need_a_key_and_keys_are_checked() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--key-file"));
 }
+
+#[test]
+fn rig_serve_real_time_settings_are_checked_and_what_is_refused_is_said() {
+    // A CPU beyond any system's CPU set is refused with or without privileges, so the paths
+    // of each policy are exercised the same as root and as a user.
+    let serve_once = |args: &[&str]| {
+        let o = bin()
+            .args([
+                "rig",
+                "serve",
+                "--listen",
+                "127.0.0.1:0",
+                "--idle-timeout",
+                "0.2",
+            ])
+            .args(args)
+            .output()
+            .unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    for (args, needle) in [
+        (&["--rt", "sometimes"][..], "--rt"),
+        (&["--priority", "0"][..], "--priority 0"),
+        (&["--priority", "100"][..], "--priority 100"),
+        (&["--cpu", "first"][..], "--cpu first"),
+    ] {
+        let (code, err) = serve_once(args);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+    let refused = "could not set affinity (CPU 5000): CPU 5000 is beyond the system's CPU set";
+    // --realtime warns by default: it says what could not be set and why, and serves.
+    let (code, err) = serve_once(&["--realtime", "--cpu", "5000"]);
+    assert!(
+        err.contains("serving the twin") && err.contains(refused),
+        "{err}"
+    );
+    assert!(err.contains("no controller said hello"), "{err}");
+    assert_eq!(code, Some(1), "{err}");
+    // --rt enforce refuses to serve: exit code 3, naming the setting.
+    let (code, err) = serve_once(&["--realtime", "--rt", "enforce", "--cpu", "5000"]);
+    assert_eq!(code, Some(3), "{err}");
+    assert!(
+        err.contains("--rt enforce") && err.contains("affinity (CPU 5000)"),
+        "{err}"
+    );
+    assert!(!err.contains("serving the twin"), "{err}");
+    // --rt ignore, and lockstep by default, do not try.
+    for args in [
+        &["--realtime", "--rt", "ignore", "--cpu", "5000"][..],
+        &["--cpu", "5000"][..],
+    ] {
+        let (_, err) = serve_once(args);
+        assert!(err.contains("(no real-time set-up)"), "{args:?}: {err}");
+        assert!(!err.contains("could not set"), "{args:?}: {err}");
+    }
+    // In lockstep it is tried when asked.
+    let (_, err) = serve_once(&["--rt", "warn", "--cpu", "5000"]);
+    assert!(err.contains(refused), "{err}");
+}

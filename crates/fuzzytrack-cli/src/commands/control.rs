@@ -19,11 +19,12 @@ use anyhow::{Context, anyhow};
 use clap::Args;
 use fuzzytrack::hardware::udp::{UdpConfig, UdpRig};
 use fuzzytrack::hardware::{Hardware, Twin};
-use fuzzytrack::runtime::{self, RtConfig, RtPolicy, RtReport, TimingStats};
+use fuzzytrack::runtime::{self, RtPolicy, RtReport, TimingStats};
 use fuzzytrack::scenario::Scenario;
 use fuzzytrack::sim::{Log, Outcome};
 use serde::Serialize;
 
+use super::rt_options::{self, RtArgs};
 use crate::output::{OutputDir, interrupt};
 use crate::report::{self, RunResult};
 use crate::{CliError, RunOptions, term};
@@ -53,50 +54,14 @@ pub struct ControlArgs {
     /// Length of the run [s] [default: the scenario's].
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// What to do when memory locking, SCHED_FIFO or the CPU affinity is refused.
-    #[arg(long, default_value = "warn", value_name = "enforce|warn|ignore")]
-    pub rt: String,
-    /// SCHED_FIFO priority of the control thread (1-99), or `none`.
-    #[arg(long, default_value = "80", value_name = "N|none")]
-    pub priority: String,
-    /// CPU to pin the control thread to, or `none` [default: the last CPU].
-    #[arg(long, value_name = "N|none")]
-    pub cpu: Option<String>,
+    #[command(flatten)]
+    pub rt: RtArgs,
     #[command(flatten)]
     pub run: RunOptions,
 }
 
 fn bad(message: String) -> CliError {
     CliError::BadInput(anyhow!(message))
-}
-
-fn rt_config(a: &ControlArgs) -> Result<RtConfig, CliError> {
-    let policy: RtPolicy =
-        a.rt.parse()
-            .map_err(|e: String| bad(format!("--rt: {e}")))?;
-    let priority = match a.priority.as_str() {
-        "none" => None,
-        p => Some(
-            p.parse::<i32>()
-                .ok()
-                .filter(|p| (1..=99).contains(p))
-                .ok_or_else(|| bad(format!("--priority {p}: a number from 1 to 99, or none")))?,
-        ),
-    };
-    let cpu = match a.cpu.as_deref() {
-        None => runtime::setup::last_allowed_cpu(),
-        Some("none") => None,
-        Some(c) => Some(
-            c.parse::<usize>()
-                .map_err(|_| bad(format!("--cpu {c}: a CPU number, or none")))?,
-        ),
-    };
-    Ok(RtConfig {
-        policy,
-        priority,
-        cpu,
-        lock_memory: true,
-    })
 }
 
 /// The scenario with `--duration` applied.
@@ -211,7 +176,8 @@ struct Ran {
 /// Runs `fuzzytrack control`.
 pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
     let s = scenario(a)?;
-    let rt = rt_config(a)?;
+    let rt =
+        a.rt.config(RtPolicy::Warn, runtime::setup::last_allowed_cpu())?;
     let Some(named) = s.controller(&a.controller) else {
         let names: Vec<&str> = s.controllers.iter().map(|c| c.name.as_str()).collect();
         return Err(bad(format!(
@@ -299,24 +265,10 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
     });
     done.store(true, std::sync::atomic::Ordering::Release);
     let (log, drain) = drainer.join().expect("the log thread does not panic");
-    report_setup(&ran.setup);
+    rt_options::warn_refused(ran.setup.as_ref().unwrap_or_else(|r| r));
     let outcome = match (ran.outcome, &ran.setup) {
         (Ok(o), _) => o,
-        (Err(_), Err(refused)) => {
-            return Err(CliError::Unavailable(anyhow!(
-                "--rt enforce: {}",
-                refused
-                    .refused()
-                    .map(|i| format!(
-                        "{} ({}): {}",
-                        i.what,
-                        i.asked,
-                        i.result.clone().unwrap_err()
-                    ))
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            )));
-        }
+        (Err(_), Err(refused)) => return Err(rt_options::enforce_error(refused)),
         (Err(e), _) => return Err(CliError::Unavailable(anyhow!("{}: {e}", a.rig))),
     };
     let timing = timing_json(
@@ -383,21 +335,6 @@ pub fn run(a: &ControlArgs) -> Result<ExitCode, CliError> {
         } => ExitCode::from(u8::try_from(128 + signal).unwrap_or(1)),
         _ => ExitCode::from(1),
     })
-}
-
-fn report_setup(setup: &Result<RtReport, RtReport>) {
-    let report = match setup {
-        Ok(r) | Err(r) => r,
-    };
-    for item in report.refused() {
-        term::note(&format!(
-            "{} could not set {} ({}): {}",
-            term::red("fuzzytrack: warning:"),
-            item.what,
-            item.asked,
-            item.result.clone().unwrap_err()
-        ));
-    }
 }
 
 fn summarise(name: &str, outcome: &Outcome, stats: &TimingStats, dropped: u64) {

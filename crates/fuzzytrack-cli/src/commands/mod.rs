@@ -8,6 +8,7 @@ pub mod identify;
 pub mod merge;
 pub mod rig;
 pub mod robot;
+pub mod rt_options;
 pub mod run;
 pub mod scenario;
 pub mod sweep;

@@ -10,7 +10,9 @@ use clap::{Args, Subcommand};
 use fuzzytrack::hardware::Twin;
 use fuzzytrack::hardware::udp::Key;
 use fuzzytrack::hardware::udp::server::{self, ServeConfig};
+use fuzzytrack::runtime::{self, RtPolicy};
 
+use super::rt_options::{self, RtArgs};
 use crate::{CliError, term};
 
 /// `fuzzytrack rig ...`
@@ -59,6 +61,8 @@ pub struct ServeArgs {
     /// scenario's sensor model and estimates the velocity (docs/protocol.md, kind 1).
     #[arg(long)]
     pub counts: bool,
+    #[command(flatten)]
+    pub rt: RtArgs,
 }
 
 fn bad(message: String) -> CliError {
@@ -97,6 +101,15 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
         .parse()
         .map_err(|e| bad(format!("--listen {}: {e} (HOST:PORT)", a.listen)))?;
     let key = key(a.key_file.as_deref())?;
+    // A lockstep plant's periods do not depend on time: no real-time set-up unless asked.
+    let rt = a.rt.config(
+        if a.realtime {
+            RtPolicy::Warn
+        } else {
+            RtPolicy::Ignore
+        },
+        rt_options::first_allowed_cpu(),
+    )?;
     let without_counts = s.rig.joints.iter().position(|j| !j.has_counts());
     if let (true, Some(i)) = (a.counts, without_counts) {
         return Err(bad(format!(
@@ -133,8 +146,11 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
     let local = sock
         .local_addr()
         .map_err(|e| CliError::Unavailable(anyhow!("--listen {listen}: {e}")))?;
+    // The serving thread is this one: memory locked, SCHED_FIFO, pinned, as asked.
+    let setup =
+        runtime::setup::apply(&rt).map_err(|refused| rt_options::enforce_error(&refused))?;
     term::note(&format!(
-        "fuzzytrack: serving the twin of {} ({} joints, {} ms, {}{}) on udp://{local}{}",
+        "fuzzytrack: serving the twin of {} ({} joints, {} ms, {}{}) on udp://{local}{} ({})",
         s.name,
         s.rig.dof(),
         s.sim.period * 1e3,
@@ -144,8 +160,11 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
             ", authenticated"
         } else {
             ""
-        }
+        },
+        rt_options::granted(&setup)
     ));
+    // After the line with the port, which scripts read first.
+    rt_options::warn_refused(&setup);
     server::serve_on(&sock, &mut twin, &cfg, |r| {
         term::note(&format!(
             "fuzzytrack: session with {} ended after {} periods ({} commands applied, {} held, \

@@ -167,17 +167,51 @@ pub fn restore_normal_scheduling() {
     }
 }
 
-/// The highest-numbered CPU the process may run on.
+/// The CPUs the process may run on, lowest first (empty when the system does not say).
 #[must_use]
-pub fn last_allowed_cpu() -> Option<usize> {
+pub fn allowed_cpus() -> Vec<usize> {
     // SAFETY: a zeroed cpu_set_t is valid and large enough for the call.
     unsafe {
         let mut set: libc::cpu_set_t = std::mem::zeroed();
         if libc::sched_getaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &raw mut set) != 0 {
-            return None;
+            return Vec::new();
         }
         (0..libc::CPU_SETSIZE as usize)
-            .rev()
-            .find(|&c| libc::CPU_ISSET(c, &set))
+            .filter(|&c| libc::CPU_ISSET(c, &set))
+            .collect()
+    }
+}
+
+/// The highest-numbered CPU the process may run on.
+#[must_use]
+pub fn last_allowed_cpu() -> Option<usize> {
+    allowed_cpus().last().copied()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A CPU beyond any system's set is refused whatever the privileges: the policy decides.
+    #[test]
+    fn a_refused_setting_is_reported_or_refuses_the_run_by_policy() {
+        let ask = |policy| RtConfig {
+            policy,
+            priority: None,
+            cpu: Some(5000),
+            lock_memory: false,
+        };
+        let warned = apply(&ask(RtPolicy::Warn)).unwrap();
+        let refused: Vec<_> = warned.refused().collect();
+        assert_eq!(refused.len(), 1);
+        assert_eq!(
+            (refused[0].what, refused[0].asked.as_str()),
+            ("affinity", "CPU 5000")
+        );
+        assert!(refused[0].result.as_ref().unwrap_err().contains("beyond"));
+        let enforced = apply(&ask(RtPolicy::Enforce)).unwrap_err();
+        assert_eq!(enforced.refused().count(), 1);
+        assert!(apply(&ask(RtPolicy::Ignore)).unwrap().items.is_empty());
+        assert!(allowed_cpus().contains(&last_allowed_cpu().unwrap()));
     }
 }

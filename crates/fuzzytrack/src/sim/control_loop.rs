@@ -79,6 +79,13 @@ impl<'a> Row<'a> {
         self.channels[channel as usize]
     }
 
+    /// The values of every channel, in [`Channel::ALL`] order, one per joint each.
+    #[inline]
+    #[must_use]
+    pub fn channels(&self) -> &[&'a [f64]; CHANNELS] {
+        &self.channels
+    }
+
     /// The controller's internal signals, `k * dof + joint`.
     #[must_use]
     pub fn internals(&self) -> &'a [f64] {
@@ -527,9 +534,11 @@ impl ControlLoop {
         S: LogSink + ?Sized,
     {
         let s = &self.sample;
-        for i in 0..self.dof {
-            self.e[i] = self.q_ref[i] - s.q[i];
-            self.ed[i] = self.qd_ref[i] - s.qd[i];
+        for (e, (r, q)) in self.e.iter_mut().zip(self.q_ref.iter().zip(&s.q)) {
+            *e = r - q;
+        }
+        for (ed, (r, qd)) in self.ed.iter_mut().zip(self.qd_ref.iter().zip(&s.qd)) {
+            *ed = r - qd;
         }
         if self.n_internals > 0 {
             controller.internals(&mut self.internals[..self.n_internals]);

@@ -207,41 +207,6 @@ impl Log {
         let k = self.internal_names.iter().position(|n| *n == name)?;
         Some(self.internal(k, joint))
     }
-
-    /// Starts a new sample at time `t`. Returns `false` (and records nothing) when full.
-    #[inline]
-    pub(crate) fn begin_row(&mut self, t: f64) -> bool {
-        if self.rows == self.capacity {
-            return false;
-        }
-        self.time.push(t);
-        self.rows += 1;
-        true
-    }
-
-    /// Sets `channel` of `joint` in the current sample.
-    #[inline]
-    pub(crate) fn set(&mut self, channel: Channel, joint: usize, value: f64) {
-        let row = self.rows - 1;
-        self.data[(channel.index() * self.dof + joint) * self.capacity + row] = value;
-    }
-
-    /// Sets every joint of `channel` in the current sample.
-    #[inline]
-    pub(crate) fn set_all(&mut self, channel: Channel, values: &[f64]) {
-        for (i, &v) in values.iter().enumerate() {
-            self.set(channel, i, v);
-        }
-    }
-
-    /// Sets the controller's internals (`k * dof + joint` order) in the current sample.
-    #[inline]
-    pub(crate) fn set_internals(&mut self, values: &[f64]) {
-        let row = self.rows - 1;
-        for (idx, &v) in values.iter().enumerate() {
-            self.internals[idx * self.capacity + row] = v;
-        }
-    }
 }
 
 impl super::LogSink for Log {
@@ -254,15 +219,66 @@ impl super::LogSink for Log {
         self.reset(internal_names);
     }
 
-    /// Appends the row; a full log records nothing more.
+    /// Appends the row; a full log records nothing more. One store per value, at a stride of
+    /// the log's capacity (each series is contiguous over time), unrolled for up to seven
+    /// joints.
     #[inline]
     fn record(&mut self, row: &super::Row<'_>) {
-        if !self.begin_row(row.t) {
+        let r = self.rows;
+        if r == self.capacity {
             return;
         }
-        for ch in Channel::ALL {
-            self.set_all(ch, row.channel(ch));
+        self.time.push(row.t);
+        self.rows = r + 1;
+        match self.dof {
+            1 => self.store::<1>(r, row),
+            2 => self.store::<2>(r, row),
+            3 => self.store::<3>(r, row),
+            4 => self.store::<4>(r, row),
+            5 => self.store::<5>(r, row),
+            6 => self.store::<6>(r, row),
+            7 => self.store::<7>(r, row),
+            _ => self.store_any(r, row),
         }
-        self.set_internals(row.internals());
+        let internals = row.internals();
+        if !internals.is_empty() {
+            let column = &mut self.internals[r..];
+            let mut at = 0;
+            for &v in internals {
+                column[at] = v;
+                at += self.capacity;
+            }
+        }
+    }
+}
+
+impl Log {
+    /// Row `r` of every channel series for `N` joints: series `c N + j` (channel `c`, joint
+    /// `j`) starts at `(c N + j) * capacity`, so its row `r` is `data[r..][(c N + j) * capacity]`.
+    #[inline]
+    fn store<const N: usize>(&mut self, r: usize, row: &super::Row<'_>) {
+        let cap = self.capacity;
+        let column = &mut self.data[r..];
+        for (c, values) in row.channels().iter().enumerate() {
+            let values: &[f64; N] = (*values)
+                .try_into()
+                .expect("a row has one value per joint in every channel");
+            for (j, &v) in values.iter().enumerate() {
+                column[(c * N + j) * cap] = v;
+            }
+        }
+    }
+
+    /// [`Log::store`] for any joint count.
+    fn store_any(&mut self, r: usize, row: &super::Row<'_>) {
+        let (n, cap) = (self.dof, self.capacity);
+        let column = &mut self.data[r..];
+        let mut at = 0;
+        for values in row.channels() {
+            for &v in &values[..n] {
+                column[at] = v;
+                at += cap;
+            }
+        }
     }
 }

@@ -15,7 +15,8 @@
 # against the whole test suite of its crate, so that a mutant counts as missed only if no test
 # at all catches it. docs/mutants.md lists each survivor with the reason it is equivalent.
 #
-# $MUTANTS_ARGS is passed on to cargo-mutants, e.g. "--shard 0/8 --sharding round-robin" to
+# $MUTANTS_NAMES names a file of mutants (one `cargo mutants --list` line each) to test only
+# those. $MUTANTS_ARGS is passed on to cargo-mutants, e.g. "--shard 0/8 --sharding round-robin" to
 # test every eighth mutant of a large module, or "--baseline=skip --timeout 180" after a green
 # `cargo test`.
 set -euo pipefail
@@ -50,7 +51,7 @@ module() {
             regressor_alloc $chain_tests ;;
     sim) echo "-p fuzzytrack -f $lib/sim/** --cargo-arg=--lib"
         targets sim_allocation sim_divergence sim_energy sim_step_halving sim_cancel sim_fast_path \
-            runtime_allocation rig_physics control_sign sim_log ;;
+            runtime_allocation rig_physics control_sign sim_log sim_indefinite_mass ;;
     engine) echo "-p fuzzytrack-fis -f crates/fuzzytrack-fis/src/engine.rs --cargo-arg=--tests" ;;
     tune-optimize) echo "-p fuzzytrack -f $lib/tune/optimize.rs"
         targets tune_optimizer tune_closed_form ;;
@@ -61,10 +62,15 @@ module() {
 }
 
 run() {
-    local name=$1
+    local name=$1 names=()
+    # $MUTANTS_NAMES: a file of mutant names (as `cargo mutants --list` prints them) to test
+    # only those, e.g. the part of a shard that an earlier run did not reach.
+    if [[ -n ${MUTANTS_NAMES:-} ]]; then
+        while IFS= read -r re; do names+=(--re "$re"); done < <(escape < "$MUTANTS_NAMES")
+    fi
     # shellcheck disable=SC2046,SC2086
     nice -n 10 cargo mutants --profile mutants --jobs 1 --minimum-test-timeout 120 \
-        --output "$out/$name" $(module "$name" | tr '\n' ' ') ${MUTANTS_ARGS:-} || true
+        --output "$out/$name" $(module "$name" | tr '\n' ' ') "${names[@]}" ${MUTANTS_ARGS:-} || true
     echo "== $name: $(wc -l < "$out/$name/mutants.out/caught.txt") caught," \
         "$(wc -l < "$out/$name/mutants.out/missed.txt") missed," \
         "$(wc -l < "$out/$name/mutants.out/timeout.txt") timeout," \

@@ -48,7 +48,8 @@ pub enum DynamicsError {
     NotPositiveDefinite {
         /// Index of the failing pivot.
         pivot: usize,
-        /// Value of the failing pivot.
+        /// Value of the failing pivot: the diagonal entry `a_jj - Σ_{k<j} l_jk²` of the
+        /// Cholesky factor before its square root (for 2 x 2: `a11`, then `det / a11`).
         value: f64,
     },
 }

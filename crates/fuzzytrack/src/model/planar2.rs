@@ -270,9 +270,10 @@ impl Dynamics for Planar2 {
         let (b1, b2) = self.bias_entries(q, qd, s2);
         let det = m11 * m22 - m12 * m12;
         if !(det > 0.0 && m11 > 0.0) {
+            // The failing pivot of a Cholesky factorisation, as `cholesky_in_place` reports it.
             return Err(DynamicsError::NotPositiveDefinite {
-                pivot: if m11 > 0.0 { 1 } else { 0 },
-                value: det,
+                pivot: usize::from(m11 > 0.0),
+                value: if m11 > 0.0 { det / m11 } else { m11 },
             });
         }
         let (r1, r2) = (tau[0] - b1, tau[1] - b2);

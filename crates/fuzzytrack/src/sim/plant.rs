@@ -560,13 +560,15 @@ fn solve_spd(a: &mut DMatrix<f64>, b: &mut [f64]) -> Result<(), DynamicsError> {
 }
 
 /// Solves `[[a11, a12], [a12, a22]] x = b` for a positive-definite matrix, by Cramer's rule.
+/// A matrix that is not positive definite is reported as [`cholesky_in_place`] reports it:
+/// the first pivot that is not positive, `a11` or `a22 - a12² / a11 = det / a11`.
 #[inline]
 fn solve_2x2(a11: f64, a12: f64, a22: f64, [b1, b2]: [f64; 2]) -> Result<[f64; 2], DynamicsError> {
     let det = a11 * a22 - a12 * a12;
     if !(a11 > 0.0 && det > 0.0) {
         return Err(DynamicsError::NotPositiveDefinite {
             pivot: usize::from(a11 > 0.0),
-            value: if a11 > 0.0 { det } else { a11 },
+            value: if a11 > 0.0 { det / a11 } else { a11 },
         });
     }
     Ok([(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det])

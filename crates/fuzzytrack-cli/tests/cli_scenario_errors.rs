@@ -110,6 +110,48 @@ fn every_problem_of_a_file_is_reported_at_once_with_its_line() {
     assert!(err.contains("4 problems"), "{err}");
 }
 
+/// Two rules broken in `[sim]` and two in different stages of the same joint's hardware are
+/// four problems, reported together: a wrong `[sim]` setting (other than the period the
+/// hardware is checked against) does not hide the rig's, nor one stage the next.
+#[test]
+fn rules_broken_in_one_section_and_one_joint_are_all_reported() {
+    let text = paper_with(&[
+        (
+            "duration = 10.0             # [s] [paper]",
+            "duration = -1.0 #",
+        ),
+        ("runaway_velocity = 100.0", "runaway_velocity = -5.0"),
+        ("resistance = 293.354391", "resistance = -2.0"),
+        ("coulomb = 0.10 ", "coulomb = -1.0 "),
+    ]);
+    let o = check(&text);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    for (key, line) in [
+        ("sim.duration = -1: must be positive", "duration = -1.0"),
+        (
+            "sim.runaway_velocity = -5: must be positive",
+            "runaway_velocity",
+        ),
+        (
+            "rig.all.motor.resistance = -2: must be positive",
+            "resistance",
+        ),
+        (
+            "rig.all.friction.coulomb = -1: must not be negative",
+            "coulomb",
+        ),
+    ] {
+        let l = err
+            .lines()
+            .find(|l| l.contains(key))
+            .unwrap_or_else(|| panic!("{key} is not reported:\n{err}"));
+        let line = line_of(&text, line);
+        assert!(l.contains(&format!("(line {line}, column")), "{key}: {l}");
+    }
+    assert!(err.contains("4 problems"), "{err}");
+}
+
 #[test]
 fn no_rust_type_names_reach_the_user() {
     for edit in [

@@ -196,32 +196,46 @@ impl JointRigParams {
     /// Validates every stage against the control period `dt` [s].
     ///
     /// # Errors
-    /// A [`ParamError`] whose key names the stage (`dac.bits`, `motor.resistance`, ...).
+    /// A [`ParamError`] whose key names the stage (`dac.bits`, `motor.resistance`, ...): the
+    /// first of [`JointRigParams::problems`].
     pub fn validate(&self, dt: f64) -> Result<(), ParamError> {
-        self.dac.validate().map_err(|e| e.within("dac"))?;
+        self.problems(dt).into_iter().next().map_or(Ok(()), Err)
+    }
+
+    /// The first rule each stage breaks against the control period `dt` [s] (empty when the
+    /// joint is valid), each key naming its stage, so that a scenario's author sees the
+    /// problems of every stage at once.
+    #[must_use]
+    pub fn problems(&self, dt: f64) -> Vec<ParamError> {
+        let mut out = Vec::new();
+        let mut stage = |r: Result<(), ParamError>, name: &str| {
+            if let Err(e) = r {
+                out.push(e.within(name));
+            }
+        };
+        stage(self.dac.validate(), "dac");
         match &self.actuator {
             ActuatorParams::DcMotor { drive, motor, gear } => {
-                drive.validate().map_err(|e| e.within("drive"))?;
-                motor.validate().map_err(|e| e.within("motor"))?;
-                gear.validate().map_err(|e| e.within("gear"))?;
+                stage(drive.validate(), "drive");
+                stage(motor.validate(), "motor");
+                stage(gear.validate(), "gear");
             }
-            ActuatorParams::Torque(t) => t.validate().map_err(|e| e.within("drive"))?,
+            ActuatorParams::Torque(t) => stage(t.validate(), "drive"),
         }
-        self.friction.validate().map_err(|e| e.within("friction"))?;
+        stage(self.friction.validate(), "friction");
         match &self.sensor {
             PositionSensor::Potentiometer { pot, adc } => {
-                pot.validate().map_err(|e| e.within("sensor"))?;
-                adc.validate().map_err(|e| e.within("sensor"))?;
+                stage(pot.validate(), "sensor");
+                stage(adc.validate(), "sensor");
             }
-            PositionSensor::Encoder { counts_per_rev } => {
-                crate::error::check::positive("sensor.counts_per_rev", *counts_per_rev)?;
-            }
+            PositionSensor::Encoder { counts_per_rev } => stage(
+                crate::error::check::positive("counts_per_rev", *counts_per_rev).map(drop),
+                "sensor",
+            ),
             PositionSensor::Exact => {}
         }
-        self.velocity
-            .validate(dt)
-            .map_err(|e| e.within("velocity"))?;
-        Ok(())
+        stage(self.velocity.validate(dt), "velocity");
+        out
     }
 
     /// The same joint with every imperfection switched off: no DAC or ADC quantisation, no

@@ -464,23 +464,33 @@ pub(super) fn initial(i: &InitialSection, n: usize) -> Result<InitialState, Para
     })
 }
 
-pub(super) fn sim(s: &SimSection) -> Result<SimConfig, ParamError> {
+pub(super) fn sim(s: &SimSection) -> Result<SimConfig, Vec<ParamError>> {
+    let mut problems = Vec::new();
     let integrator = match s.integrator.as_str() {
         "rk4" => Integrator::Rk4,
         "heun" => Integrator::Heun,
         "euler" => Integrator::Euler,
         other => {
-            return Err(ParamError::new(
+            problems.push(ParamError::new(
                 "sim.integrator",
                 format!("\"{other}\""),
                 "must be \"rk4\", \"heun\" or \"euler\"",
             ));
+            Integrator::Rk4
         }
     };
-    let substeps = usize::try_from(s.substeps)
-        .map_err(|_| ParamError::new("sim.substeps", s.substeps, "must be positive"))?;
-    let seed = u64::try_from(s.seed)
-        .map_err(|_| ParamError::new("sim.seed", s.seed, "must not be negative"))?;
+    let substeps = usize::try_from(s.substeps).unwrap_or_else(|_| {
+        problems.push(ParamError::new(
+            "sim.substeps",
+            s.substeps,
+            "must be positive",
+        ));
+        1
+    });
+    let seed = u64::try_from(s.seed).unwrap_or_else(|_| {
+        problems.push(ParamError::new("sim.seed", s.seed, "must not be negative"));
+        0
+    });
     let c = SimConfig {
         period: s.period,
         substeps,
@@ -491,8 +501,12 @@ pub(super) fn sim(s: &SimSection) -> Result<SimConfig, ParamError> {
         runaway_velocity: s.runaway_velocity,
         seed,
     };
-    c.validate().map_err(|e| e.within("sim"))?;
-    Ok(c)
+    problems.extend(c.problems().into_iter().map(|e| e.within("sim")));
+    if problems.is_empty() {
+        Ok(c)
+    } else {
+        Err(problems)
+    }
 }
 
 pub(super) fn metrics(m: &MetricsSection) -> Result<MetricsConfig, ParamError> {

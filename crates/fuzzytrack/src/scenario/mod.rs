@@ -277,7 +277,9 @@ impl Scenario {
                 e.rule,
             ));
         };
-        let sim = build::sim(&file.sim).map_err(&mut broken).ok();
+        let sim = build::sim(&file.sim)
+            .map_err(|es| es.into_iter().for_each(&mut broken))
+            .ok();
         let rig = build::rig(&file.rig)
             .map_err(|es| es.into_iter().for_each(&mut broken))
             .ok();
@@ -293,10 +295,12 @@ impl Scenario {
             .map_err(&mut broken)
             .ok();
         let daq = daq::build(file.daq.as_ref(), dof).map_err(&mut broken).ok();
-        // Each joint's hardware on its own, so that every joint's problem is found.
-        if let (Some(sim), Some(rig)) = (&sim, &rig) {
+        // Each joint's hardware on its own, so that every joint's problem is found, against
+        // the control period as written even when another [sim] setting is wrong.
+        let period = Some(file.sim.period).filter(|&p| p > 0.0 && p.is_finite());
+        if let (Some(period), Some(rig)) = (period, &rig) {
             for (i, j) in rig.joints.iter().enumerate() {
-                if let Err(e) = j.validate(sim.period) {
+                for e in j.problems(period) {
                     broken(e.within(&format!("rig.joint[{i}]")));
                 }
             }

@@ -91,34 +91,49 @@ impl SimConfig {
     /// Validates the settings.
     ///
     /// # Errors
-    /// A [`ParamError`] naming the setting.
+    /// A [`ParamError`] naming the setting: the first of [`SimConfig::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("period", self.period)?;
-        check::positive("duration", self.duration)?;
+        self.problems().into_iter().next().map_or(Ok(()), Err)
+    }
+
+    /// Every rule the settings break, each naming its setting (empty when they are valid),
+    /// so that a scenario's author sees them all at once.
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Vec::new();
+        let period = check::positive("period", self.period).map_err(|e| out.push(e));
+        let duration = check::positive("duration", self.duration).map_err(|e| out.push(e));
         if self.substeps == 0 || self.substeps > 100_000 {
-            return Err(ParamError::new(
+            out.push(ParamError::new(
                 "substeps",
                 self.substeps,
                 "must lie between 1 and 100000",
             ));
         }
-        if self.duration < self.period {
-            return Err(ParamError::new(
-                "duration",
-                self.duration,
-                format!("must be at least one control period ({} s)", self.period),
-            ));
+        if period.is_ok() && duration.is_ok() {
+            if self.duration < self.period {
+                out.push(ParamError::new(
+                    "duration",
+                    self.duration,
+                    format!("must be at least one control period ({} s)", self.period),
+                ));
+            } else if self.samples() > 100_000_000 {
+                out.push(ParamError::new(
+                    "duration",
+                    self.duration,
+                    "gives more than 1e8 samples; lengthen the period or shorten the run",
+                ));
+            }
         }
-        if self.samples() > 100_000_000 {
-            return Err(ParamError::new(
-                "duration",
-                self.duration,
-                "gives more than 1e8 samples; lengthen the period or shorten the run",
-            ));
+        for (key, value) in [
+            ("runaway_position", self.runaway_position),
+            ("runaway_velocity", self.runaway_velocity),
+        ] {
+            if let Err(e) = check::positive(key, value) {
+                out.push(e);
+            }
         }
-        check::positive("runaway_position", self.runaway_position)?;
-        check::positive("runaway_velocity", self.runaway_velocity)?;
-        Ok(())
+        out
     }
 }
 

@@ -4,14 +4,16 @@
 //!   at about a third of its cost, because it can be inlined: a 64-entry table and a degree-5
 //!   polynomial (Tang's method).
 //! - [`tanh`]: from one [`exp`], absolute error below 4e-16.
-//! - [`tanh_libm`]: the same formula on the C library's `exp` (absolute error below 2.3e-16),
-//!   for the rig's friction: the chattering controllers of the digital twin amplify a change in
-//!   the last bit of friction into a different switching sequence, so its results of record
-//!   stay bit for bit on the C library until a study shows that the faster kernel leaves every
-//!   documented statistic unchanged.
+//! - [`sin_cos`], [`sin`], [`cos`]: fdlibm's argument reduction and kernels, within 1 ulp of
+//!   the exact value ([`trig`]).
 //!
-//! Both are plain `f64` arithmetic without fused multiply-adds, so they give the same bits on
-//! every x86-64 machine, whatever its C library.
+//! The controllers' `tanh`, the rig's friction (Stribeck and `tanh`) and the two-link arm's
+//! trigonometry go through these. They are plain `f64` arithmetic without fused
+//! multiply-adds, so they give the same bits on every x86-64 machine, whatever its C library.
+
+mod trig;
+
+pub use trig::{cos, sin, sin_cos};
 
 /// `e^x`, within 1.5 ulp of the exact value for every `x` (tested against the C library over
 /// 10^7 arguments), with `e^0 = 1` exactly.
@@ -138,15 +140,6 @@ pub fn tanh(x: f64) -> f64 {
     ((1.0 - t) / (1.0 + t)).copysign(x)
 }
 
-/// [`tanh`] on the C library's `exp`: absolute error below 2.3e-16, half the cost of the C
-/// library's `tanh` (see the module doc for why the rig uses it).
-#[inline]
-#[must_use]
-pub fn tanh_libm(x: f64) -> f64 {
-    let t = (-2.0 * x.abs()).exp();
-    ((1.0 - t) / (1.0 + t)).copysign(x)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -233,6 +226,5 @@ mod tests {
     #[test]
     fn tanh_agrees_with_std_tanh() {
         check_tanh(tanh, 4e-16);
-        check_tanh(tanh_libm, 2.3e-16);
     }
 }

@@ -15,12 +15,15 @@
 //!
 //! `q1` is measured from the horizontal x axis, `q2` relative to link 1. The paper's rig is a
 //! horizontal arm (`g = 0`); a non-zero `gravity` puts the arm in a vertical plane with gravity
-//! along -y. `C` is the Christoffel-symbol choice, so `dM/dt - 2C` is skew-symmetric.
+//! along -y. `C` is the Christoffel-symbol choice, so `dM/dt - 2C` is skew-symmetric. The
+//! trigonometry is the crate's inlined [`crate::numeric::sin_cos`] (within 1 ulp), which the
+//! simulation's fast path and its general path share.
 
 use nalgebra::DMatrix;
 
 use super::{Dynamics, DynamicsError};
 use crate::error::{ParamError, check};
+use crate::numeric::{cos, sin, sin_cos};
 
 /// Physical parameters of the two-link arm, link 1 first. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -165,8 +168,8 @@ impl Planar2 {
         let (qd1, qd2) = (qd[0], qd[1]);
         let (mut b1, mut b2) = (hc * qd2 * (2.0 * qd1 + qd2), -hc * qd1 * qd1);
         if self.params.gravity != 0.0 {
-            let c1 = q[0].cos();
-            let c12 = (q[0] + q[1]).cos();
+            let c1 = cos(q[0]);
+            let c12 = cos(q[0] + q[1]);
             b1 += self.g1 * c1 + self.g2 * c12;
             b2 += self.g2 * c12;
         }
@@ -180,7 +183,7 @@ impl Planar2 {
     #[inline]
     #[must_use]
     pub fn mass_and_bias(&self, q: &[f64], qd: &[f64]) -> ((f64, f64, f64), (f64, f64)) {
-        let (s2, c2) = q[1].sin_cos();
+        let (s2, c2) = sin_cos(q[1]);
         (self.mass_entries(c2), self.bias_entries(q, qd, s2))
     }
 }
@@ -199,7 +202,7 @@ impl Dynamics for Planar2 {
     fn make_data(&self) -> Self::Data {}
 
     fn mass_matrix(&self, _: &mut (), q: &[f64], mass: &mut DMatrix<f64>) {
-        let (m11, m12, m22) = self.mass_entries(q[1].cos());
+        let (m11, m12, m22) = self.mass_entries(cos(q[1]));
         mass[(0, 0)] = m11;
         mass[(0, 1)] = m12;
         mass[(1, 0)] = m12;
@@ -207,7 +210,7 @@ impl Dynamics for Planar2 {
     }
 
     fn coriolis_matrix(&self, _: &mut (), q: &[f64], qd: &[f64], coriolis: &mut DMatrix<f64>) {
-        let hc = -self.b * q[1].sin();
+        let hc = -self.b * sin(q[1]);
         coriolis[(0, 0)] = hc * qd[1];
         coriolis[(0, 1)] = hc * (qd[0] + qd[1]);
         coriolis[(1, 0)] = -hc * qd[0];
@@ -220,14 +223,14 @@ impl Dynamics for Planar2 {
             gravity[1] = 0.0;
             return;
         }
-        let c1 = q[0].cos();
-        let c12 = (q[0] + q[1]).cos();
+        let c1 = cos(q[0]);
+        let c12 = cos(q[0] + q[1]);
         gravity[0] = self.g1 * c1 + self.g2 * c12;
         gravity[1] = self.g2 * c12;
     }
 
     fn bias(&self, _: &mut (), q: &[f64], qd: &[f64], bias: &mut [f64]) {
-        let (b1, b2) = self.bias_entries(q, qd, q[1].sin());
+        let (b1, b2) = self.bias_entries(q, qd, sin(q[1]));
         bias[0] = b1;
         bias[1] = b2;
     }
@@ -250,7 +253,7 @@ impl Dynamics for Planar2 {
     }
 
     fn inverse_dynamics(&self, _: &mut (), q: &[f64], qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
-        let (s2, c2) = q[1].sin_cos();
+        let (s2, c2) = sin_cos(q[1]);
         let (m11, m12, m22) = self.mass_entries(c2);
         let (b1, b2) = self.bias_entries(q, qd, s2);
         tau[0] = m11 * qdd[0] + m12 * qdd[1] + b1;
@@ -265,7 +268,7 @@ impl Dynamics for Planar2 {
         tau: &[f64],
         qdd: &mut [f64],
     ) -> Result<(), DynamicsError> {
-        let (s2, c2) = q[1].sin_cos();
+        let (s2, c2) = sin_cos(q[1]);
         let (m11, m12, m22) = self.mass_entries(c2);
         let (b1, b2) = self.bias_entries(q, qd, s2);
         let det = m11 * m22 - m12 * m12;
@@ -283,7 +286,7 @@ impl Dynamics for Planar2 {
     }
 
     fn kinetic_energy(&self, _: &mut (), q: &[f64], qd: &[f64]) -> f64 {
-        let (m11, m12, m22) = self.mass_entries(q[1].cos());
+        let (m11, m12, m22) = self.mass_entries(cos(q[1]));
         0.5 * (m11 * qd[0] * qd[0] + 2.0 * m12 * qd[0] * qd[1] + m22 * qd[1] * qd[1])
     }
 
@@ -292,8 +295,8 @@ impl Dynamics for Planar2 {
             return 0.0;
         }
         let p = &self.params;
-        let s1 = q[0].sin();
-        let s12 = (q[0] + q[1]).sin();
+        let s1 = sin(q[0]);
+        let s12 = sin(q[0] + q[1]);
         p.gravity * (p.mass[0] * p.com[0] * s1 + p.mass[1] * (p.length[0] * s1 + p.com[1] * s12))
     }
 }

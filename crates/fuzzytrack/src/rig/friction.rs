@@ -16,6 +16,9 @@
 //!   (`qdd = 0`) as long as the friction needed to hold it stays within `F_s`; the simulation
 //!   solves for that friction with the coupled dynamics of all joints and releases the joint
 //!   when the bound is exceeded, with the sliding level `F(v) sgn(load)` opposing the load.
+//!
+//! The exponential and `tanh` are the crate's inlined kernels ([`crate::numeric::exp`],
+//! [`crate::numeric::tanh`]): this is the twin's hottest code.
 
 use crate::error::{ParamError, check};
 
@@ -94,7 +97,7 @@ impl FrictionParams {
     fn sliding_level(&self, v: f64) -> f64 {
         if self.stiction > self.coulomb {
             let r = v / self.stribeck_velocity;
-            self.coulomb + (self.stiction - self.coulomb) * (-r * r).exp()
+            self.coulomb + (self.stiction - self.coulomb) * crate::numeric::exp(-r * r)
         } else {
             self.coulomb
         }
@@ -111,7 +114,7 @@ impl FrictionParams {
                 if level == 0.0 {
                     0.0
                 } else {
-                    crate::numeric::tanh_libm(v / self.zero_velocity)
+                    crate::numeric::tanh(v / self.zero_velocity)
                 }
             }
             FrictionModel::StickSlip => {

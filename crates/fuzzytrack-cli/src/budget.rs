@@ -1,17 +1,27 @@
-//! The memory and disk a run will take, estimated before anything is allocated, against a
-//! limit: `--max-memory SIZE`, else the environment variable `FUZZYTRACK_MAX_MEMORY`, else
-//! half of the machine's memory (or of the process's control-group limit, when lower).
+//! The memory and disk a run will take, estimated before anything is allocated or written,
+//! against a limit.
 //!
-//! A run that writes files records one row per control sample
-//! ([`fuzzytrack::sim::Log::bytes_for`]): `compare`, `run` and `run --trial` keep every
-//! controller's log until the outputs are written, and a run in progress briefly holds a
-//! second copy of its log. Without files (`--no-files`) and in `sweep`, a run keeps no samples
-//! (its measures are computed as it goes, `fuzzytrack::metrics::OnlineMetrics`): its memory
-//! does not depend on its length and there is nothing to refuse; the limit given is still
-//! checked for a valid size. A run above the limit is refused (bad input, exit code 2) with the
-//! estimate and every way out that really brings it under the limit, each checked before it
-//! is printed: a shorter run, a longer control period, one controller at a time, fewer
-//! threads, a higher limit (only while the estimate fits in the machine's memory).
+//! **Disk** (`compare`, `run`, `run --trial`, [`check_streamed`]): a run keeps no samples in
+//! memory. Its measures are computed as it goes (`fuzzytrack::metrics::OnlineMetrics`), its
+//! time series streams into `timeseries-NAME.csv` as it goes (`crate::timeseries`) and its
+//! figures keep a bounded envelope (`crate::trace`), so its memory does not depend on its
+//! length and what a long run needs is disk: about [`CSV_BYTES_PER_VALUE`] bytes per value
+//! written. The limit is `--max-disk SIZE`, else the environment variable
+//! `FUZZYTRACK_MAX_DISK`, else 95 % of the free space of the file system the output folder is
+//! written to. Without files (`--no-files`) nothing is written and nothing is refused.
+//!
+//! **Memory** (`control`, [`check_runs`]): a run on a rig records one row per control sample
+//! ([`fuzzytrack::sim::Log::bytes_for`]) and keeps it until the outputs are written, against
+//! `--max-memory SIZE`, else `FUZZYTRACK_MAX_MEMORY`, else half of the machine's memory (or
+//! of the process's control-group limit, when lower). Commands that keep no samples still
+//! check that a limit given is a valid size.
+//!
+//! A run above a limit is refused (bad input, exit code 2) with the estimate and every way out
+//! that really brings it under the limit, each checked before it is printed: a shorter run, a
+//! longer control period, one controller at a time, no files, a higher limit (only while the
+//! estimate fits in the machine's memory or the file system's free space).
+
+use std::path::Path;
 
 use anyhow::anyhow;
 use fuzzytrack::scenario::{NamedController, Scenario};
@@ -19,11 +29,14 @@ use fuzzytrack::sim::{Log, SimConfig, Simulation};
 
 use crate::{CliError, term};
 
-/// The environment variable that sets the limit.
+/// The environment variable that sets the memory limit.
 pub const ENV: &str = "FUZZYTRACK_MAX_MEMORY";
 
+/// The environment variable that sets the disk limit of the time series.
+pub const DISK_ENV: &str = "FUZZYTRACK_MAX_DISK";
+
 /// Bytes in a CSV time series per value written (a number and its comma), measured on the
-/// paper's runs (18-21 bytes); an estimate for the warnings.
+/// paper's runs (18-21 bytes); an estimate, a little high, for the disk limit.
 const CSV_BYTES_PER_VALUE: u64 = 21;
 
 /// A time series larger than this gets a warning before the run.
@@ -249,13 +262,17 @@ fn higher_limit(need: u64, limit: &Limit, ways: &mut WaysOut) {
 }
 
 fn refuse(scenario: &Scenario, need: u64, what: &str, limit: &Limit, ways: &WaysOut) -> CliError {
-    let mut text = format!(
+    let text = format!(
         "{}: this would need about {} of memory ({what}), over the limit of {} ({}; change it with --max-memory SIZE or {ENV})",
         scenario.origin,
         human(need),
         human(limit.bytes),
         limit.from
     );
+    refusal(text, ways)
+}
+
+fn refusal(mut text: String, ways: &WaysOut) -> CliError {
     if ways.0.is_empty() {
         text.push_str("; no shorter run or longer period of this scenario fits");
     } else {
@@ -278,8 +295,8 @@ fn run_threads() -> usize {
     std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
 }
 
-/// Checks that running `controllers` of `scenario` (as `compare`, `run` and `run --trial`
-/// do) fits the memory limit, and warns of large time series when `files` are written.
+/// Checks that running `controllers` of `scenario` keeping every sample (as `control` does)
+/// fits the memory limit, and warns of large time series when `files` are written.
 /// `one_at_a_time` gives the command that runs only the named controller, for the ways out.
 ///
 /// # Errors
@@ -353,7 +370,7 @@ pub fn check_runs(
     Ok(())
 }
 
-/// The memory of running `controllers` of `scenario` as `compare` does, and each run's log
+/// The memory of running `controllers` of `scenario` keeping every log, and each run's log
 /// [bytes].
 fn runs_need(scenario: &Scenario, controllers: &[&NamedController]) -> (u64, Vec<u64>) {
     let dof = scenario.rig.dof();
@@ -375,21 +392,196 @@ fn csv_bytes(scenario: &Scenario, controllers: &[&NamedController]) -> u64 {
     values * (scenario.sim.samples() as u64 + 1) * CSV_BYTES_PER_VALUE
 }
 
-/// `compare`'s memory and time series for a person, against the limit in force:
-/// `about 52.1 MiB of memory (the limit is 7.8 GiB, ...) and 12.3 MiB of time series`.
+/// The disk limit in force and where it comes from.
+#[derive(Debug, Clone)]
+pub struct DiskLimit {
+    /// [bytes]
+    pub bytes: u64,
+    /// Where it comes from, for a person.
+    pub from: String,
+    /// The free space of the destination's file system [bytes], if it could be read.
+    pub free: Option<u64>,
+}
+
+/// The free space [bytes] an unprivileged writer has on the file system of `path` (or of its
+/// nearest existing ancestor).
+#[must_use]
+pub fn free_space(path: &Path) -> Option<u64> {
+    let path = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        std::env::current_dir().ok()?.join(path)
+    };
+    let mut at = path.as_path();
+    while std::fs::symlink_metadata(at).is_err() {
+        at = at.parent()?;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::ffi::OsStrExt;
+        let c = std::ffi::CString::new(at.as_os_str().as_bytes()).ok()?;
+        // SAFETY: statvfs writes only the struct it is given; `c` is a valid C string.
+        let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+        if unsafe { libc::statvfs(c.as_ptr(), &raw mut st) } != 0 {
+            return None;
+        }
+        #[allow(clippy::unnecessary_cast)]
+        Some((st.f_bavail as u64).saturating_mul(st.f_frsize as u64))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = at;
+        None
+    }
+}
+
+/// The disk limit in force for time series written to `dest`: `flag` (`--max-disk`), else
+/// [`DISK_ENV`], else 95 % of the free space of its file system.
+///
+/// # Errors
+/// Bad input when the flag or the variable is not a size.
+pub fn disk_limit(flag: Option<&str>, dest: &Path) -> Result<DiskLimit, CliError> {
+    let free = free_space(dest);
+    let parse = |text: &str, what: &str| {
+        parse_size(text).ok_or_else(|| {
+            CliError::BadInput(anyhow!(
+                "{what} {text:?}: not a size (give bytes, or a number with K, M, G or T, e.g. 20G)"
+            ))
+        })
+    };
+    let (bytes, from) = if let Some(f) = flag {
+        (parse(f, "--max-disk")?, "set by --max-disk".to_owned())
+    } else if let Some(v) = std::env::var(DISK_ENV)
+        .ok()
+        .filter(|v| !v.trim().is_empty())
+    {
+        (parse(&v, DISK_ENV)?, format!("set by {DISK_ENV}"))
+    } else if let Some(f) = free {
+        (
+            f / 20 * 19,
+            format!(
+                "95 % of the {} free on the file system of {}",
+                human(f),
+                dest.display()
+            ),
+        )
+    } else {
+        (
+            u64::MAX,
+            "none: the free space of the destination could not be read".to_owned(),
+        )
+    };
+    Ok(DiskLimit { bytes, from, free })
+}
+
+/// Checks that running `controllers` of `scenario` as `compare`, `run` and `run --trial` do
+/// (streaming each time series into `dest` when `files` are written) fits the disk limit;
+/// warns of large time series. The memory limit, if given, is checked for a valid size: these
+/// runs keep no samples in memory. `one_at_a_time` gives the command that runs only the named
+/// controller, for the ways out.
+///
+/// # Errors
+/// Bad input, with the estimate and the ways out, when it does not fit.
+pub fn check_streamed(
+    scenario: &Scenario,
+    controllers: &[&NamedController],
+    files: bool,
+    limits: (Option<&str>, Option<&str>),
+    dest: &Path,
+    one_at_a_time: &dyn Fn(&str) -> String,
+) -> Result<(), CliError> {
+    let (max_memory, max_disk) = limits;
+    limit(max_memory)?;
+    if !files {
+        return Ok(());
+    }
+    let disk = disk_limit(max_disk, dest)?;
+    let sizes: Vec<u64> = controllers
+        .iter()
+        .map(|c| csv_bytes(scenario, &[*c]))
+        .collect();
+    let need: u64 = sizes.iter().sum();
+    let samples = scenario.sim.samples();
+    if need > disk.bytes {
+        let mut ways = WaysOut(Vec::new());
+        sim_ways(
+            scenario,
+            need as f64 / samples as f64,
+            disk.bytes,
+            &mut ways,
+        );
+        let (largest, one) = sizes
+            .iter()
+            .enumerate()
+            .max_by_key(|(_, b)| **b)
+            .map_or((0, 0), |(i, b)| (i, *b));
+        if controllers.len() > 1 && one <= disk.bytes {
+            ways.0.push(format!(
+                "one controller at a time, e.g. {}",
+                one_at_a_time(&controllers[largest].name)
+            ));
+        }
+        ways.0.push(
+            "no time series or figures: --no-files (only the measures are kept, computed as \
+             each run goes)"
+                .to_owned(),
+        );
+        if disk.free.is_some_and(|f| need < f / 20 * 19) {
+            let mib = need.div_ceil(1 << 20) + 1;
+            let text = if mib >= 10 * 1024 {
+                format!("{}G", mib.div_ceil(1024))
+            } else {
+                format!("{mib}M")
+            };
+            ways.0.push(format!(
+                "a higher limit: --max-disk {text} (or {DISK_ENV}={text})"
+            ));
+        }
+        let text = format!(
+            "{}: this would write about {} of time series ({} run{} of {samples} samples, up to \
+             {} each), over the limit of {} ({}; change it with --max-disk SIZE or {DISK_ENV})",
+            scenario.origin,
+            human(need),
+            controllers.len(),
+            if controllers.len() == 1 { "" } else { "s" },
+            human(one),
+            human(disk.bytes),
+            disk.from
+        );
+        return Err(refusal(text, &ways));
+    }
+    if need > CSV_WARN {
+        term::note(&format!(
+            "{} this will write about {} of time series (timeseries-*.csv); --no-files writes none",
+            term::yellow("warning:"),
+            human(need)
+        ));
+    } else if need > disk.bytes / 2 {
+        term::note(&format!(
+            "{} this will write about {} of time series, over half of the limit of {} ({})",
+            term::yellow("warning:"),
+            human(need),
+            human(disk.bytes),
+            disk.from
+        ));
+    }
+    Ok(())
+}
+
+/// What `compare` writes and holds, for a person, against the disk limit for `dest`:
+/// `about 21.3 MiB of time series (the limit is 30.1 GiB, ...); ...`.
 ///
 /// # Errors
 /// Bad input when the limit set is not a size.
-pub fn describe_compare(scenario: &Scenario) -> Result<String, CliError> {
-    let limit = limit(None)?;
+pub fn describe_compare(scenario: &Scenario, dest: &Path) -> Result<String, CliError> {
+    let disk = disk_limit(None, dest)?;
     let all: Vec<&NamedController> = scenario.controllers.iter().collect();
-    let (need, _) = runs_need(scenario, &all);
     Ok(format!(
-        "about {} of memory (the limit is {}, {}) and {} of time series",
-        human(need),
-        human(limit.bytes),
-        limit.from,
-        human(csv_bytes(scenario, &all))
+        "about {} of time series (the limit is {}, {}); its memory does not depend on the run's \
+         length (the time series stream to disk as the runs go)",
+        human(csv_bytes(scenario, &all)),
+        human(disk.bytes),
+        disk.from
     ))
 }
 

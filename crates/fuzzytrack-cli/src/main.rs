@@ -17,6 +17,8 @@ mod plot_study;
 mod plot_tune;
 mod report;
 mod term;
+mod timeseries;
+mod trace;
 mod tune_report;
 
 use std::path::PathBuf;
@@ -117,9 +119,14 @@ pub struct RunOptions {
     #[arg(long, conflicts_with_all = ["out", "force"])]
     pub no_files: bool,
     /// Refuse a run whose estimated memory exceeds SIZE (e.g. 8G; K, M, G, T are powers of
-    /// 1024) [default: $FUZZYTRACK_MAX_MEMORY, else half of the machine's memory].
+    /// 1024) [default: $FUZZYTRACK_MAX_MEMORY, else half of the machine's memory]. A run
+    /// keeps no samples in memory (its time series streams to disk), except under `control`.
     #[arg(long, value_name = "SIZE")]
     pub max_memory: Option<String>,
+    /// Refuse a run whose time series (streamed to disk as it goes) would exceed SIZE (e.g.
+    /// 20G) [default: $FUZZYTRACK_MAX_DISK, else 95 % of the free space where it is written].
+    #[arg(long, value_name = "SIZE")]
+    pub max_disk: Option<String>,
 }
 
 #[derive(Args)]

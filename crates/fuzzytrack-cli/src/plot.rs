@@ -26,13 +26,14 @@ use crate::figure::{
     number, stacked,
 };
 use crate::report::RunResult;
-use fuzzytrack::sim::Channel;
+use crate::trace::{COLUMNS, Drawn, Envelope, Trace};
 
 pub(crate) type TimeChart<'a, 'b> =
     ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
-/// At most `2 * buckets` points tracing the min-max envelope of `(x, y)`.
-fn envelope(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+/// At most `2 * buckets` points tracing the min-max envelope of `(x, y)` (what
+/// [`crate::trace::Envelope`] builds sample by sample).
+pub(crate) fn envelope(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     let n = x.len().min(y.len());
     if n <= 2 * buckets {
         return x.iter().zip(y).map(|(&a, &b)| (a, b)).collect();
@@ -59,7 +60,8 @@ fn envelope(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
-pub(crate) fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
+/// The smallest and largest finite value of the series (`+inf`, `-inf` when there is none).
+fn extremes<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in series {
         for &v in s {
@@ -69,6 +71,27 @@ pub(crate) fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64,
             }
         }
     }
+    (lo, hi)
+}
+
+/// The y range of a chart of the series: their finite values, with a margin.
+pub(crate) fn range_of<'a>(series: impl IntoIterator<Item = &'a [f64]>) -> (f64, f64) {
+    padded(extremes(series))
+}
+
+/// The y range of a chart of series of finite extremes `ranges` ([`Envelope::range`]): their
+/// union, with a margin.
+fn range_union(ranges: impl IntoIterator<Item = (f64, f64)>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (a, b) in ranges {
+        lo = lo.min(a);
+        hi = hi.max(b);
+    }
+    padded((lo, hi))
+}
+
+/// Finite extremes `(lo, hi)` with a margin of 8 % (`-1..1` when there are none).
+fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
@@ -128,8 +151,8 @@ fn window_entry(start: f64) -> (Mark, String) {
     )
 }
 
-/// A time series as a 2-pixel line of colour `c`, thinned to the min-max envelope of 1500
-/// columns.
+/// A time series as a 2-pixel line of colour `c`, thinned to the min-max envelope of
+/// [`COLUMNS`] columns.
 pub(crate) fn draw_line(
     chart: &mut TimeChart<'_, '_>,
     t: &[f64],
@@ -137,7 +160,15 @@ pub(crate) fn draw_line(
     c: RGBColor,
 ) -> Result<()> {
     chart
-        .draw_series(LineSeries::new(envelope(t, y, 1500), c.stroke_width(2)))
+        .draw_series(LineSeries::new(envelope(t, y, COLUMNS), c.stroke_width(2)))
+        .map_err(err)?;
+    Ok(())
+}
+
+/// The envelope of a series ([`Envelope::points`]) as a 2-pixel line of colour `c`.
+fn draw_envelope(chart: &mut TimeChart<'_, '_>, series: &Envelope, c: RGBColor) -> Result<()> {
+    chart
+        .draw_series(LineSeries::new(series.points(), c.stroke_width(2)))
         .map_err(err)?;
     Ok(())
 }
@@ -158,17 +189,17 @@ fn joint_entries(n: usize, what: &str) -> Vec<(Mark, String)> {
         .collect()
 }
 
-fn run_end(run: &RunResult) -> f64 {
-    run.log.time().last().copied().unwrap_or(1.0).max(1e-3)
-}
-
-/// Figs. 6-9 for one controller: one panel per joint (desired vs actual, degrees) and one of
-/// the tracking errors (radians). `window_start` [s] is the start of the metric window.
-pub fn tracking(run: &RunResult, scenario_name: &str, window_start: f64) -> Result<String> {
-    let log = &run.log;
-    let n = log.dof();
-    let t = log.time();
-    let t_end = run_end(run);
+/// Figs. 6-9 for one controller, from its run's `trace`: one panel per joint (desired vs
+/// actual, degrees) and one of the tracking errors (radians). `window_start` [s] is the start
+/// of the metric window.
+pub fn tracking(
+    run: &RunResult,
+    trace: &Trace,
+    scenario_name: &str,
+    window_start: f64,
+) -> Result<String> {
+    let n = trace.dof();
+    let t_end = trace.t_end();
     let mut entries = vec![(
         Mark::Line(BLACK.stroke_width(2)),
         "desired q_ref".to_owned(),
@@ -180,24 +211,22 @@ pub fn tracking(run: &RunResult, scenario_name: &str, window_start: f64) -> Resu
         run.name
     );
     stacked(900, 260, n + 1, &title, &entries, |panels| {
-        let deg = |s: &[f64]| s.iter().map(|v| v.to_degrees()).collect::<Vec<_>>();
         for (i, panel) in panels.iter().take(n).enumerate() {
-            let q_ref = deg(log.series(Channel::QRef, i));
-            let q = deg(log.series(Channel::Q, i));
-            let range = range_of([q_ref.as_slice(), q.as_slice()]);
+            let q_ref = trace.series(Drawn::QRefDeg, i);
+            let q = trace.series(Drawn::QDeg, i);
+            let range = range_union([q_ref.range(), q.range()]);
             let caption = format!("({}) joint {}", letter(i), i + 1);
             let mut chart = time_chart(panel, &caption, t_end, range, "angle [deg]")?;
             mark_window(&mut chart, window_start, range)?;
-            draw_line(&mut chart, t, &q_ref, BLACK)?;
-            draw_line(&mut chart, t, &q, color(i))?;
+            draw_envelope(&mut chart, q_ref, BLACK)?;
+            draw_envelope(&mut chart, q, color(i))?;
         }
-        let errors: Vec<&[f64]> = (0..n).map(|i| log.series(Channel::E, i)).collect();
-        let range = range_of(errors.iter().copied());
+        let range = range_union((0..n).map(|i| trace.series(Drawn::E, i).range()));
         let caption = format!("({}) tracking errors e = q_ref - q", letter(n));
         let mut chart = time_chart(&panels[n], &caption, t_end, range, "error [rad]")?;
         mark_window(&mut chart, window_start, range)?;
-        for (i, e) in errors.iter().enumerate() {
-            draw_line(&mut chart, t, e, color(i))?;
+        for i in 0..n {
+            draw_envelope(&mut chart, trace.series(Drawn::E, i), color(i))?;
         }
         Ok(())
     })
@@ -206,22 +235,29 @@ pub fn tracking(run: &RunResult, scenario_name: &str, window_start: f64) -> Resu
 /// Length of the zoom of [`command`] [s]: fifty control periods of the paper's rig.
 const ZOOM: f64 = 0.05;
 
+/// The window of the zoom of [`command`]: [`ZOOM`] seconds in the middle of the metric window
+/// of a run whose time axis ends at `t_end` [s].
+pub(crate) fn zoom_window(window_start: f64, t_end: f64) -> (f64, f64) {
+    let z0 = (window_start + 0.5 * (t_end - window_start) - 0.5 * ZOOM).max(0.0);
+    (z0, (z0 + ZOOM).min(t_end))
+}
+
 /// The commands of one controller: per joint, the DAC output (what the drive receives) with
 /// the DAC limits over the whole run, and a zoom on 50 ms in the middle of the metric window
 /// where a relay's switching can be seen; the caption gives the share of samples in the
 /// metric window whose requested command reached the limit, and the command's total
-/// variation there.
+/// variation there. Drawn from the run's `trace`.
 pub fn command(
     run: &RunResult,
+    trace: &Trace,
     scenario_name: &str,
     window_start: f64,
     limits: &[Option<f64>],
     unit: &str,
 ) -> Result<String> {
-    let log = &run.log;
-    let n = log.dof();
-    let t = log.time();
-    let t_end = run_end(run);
+    let n = trace.dof();
+    let t_end = trace.t_end();
+    let ((z0, z1), zoom_t, zoom_u, after_zoom) = trace.zoom();
     let mut entries = joint_entries(n, "DAC output u,");
     if limits.iter().any(Option::is_some) {
         entries.push((Mark::Dashed(BLACK, 2), "DAC limit".to_owned()));
@@ -231,15 +267,15 @@ pub fn command(
         "{}: commands sent to the drives ({scenario_name})",
         run.name
     );
-    let z0 = (window_start + 0.5 * (t_end - window_start) - 0.5 * ZOOM).max(0.0);
-    let z1 = (z0 + ZOOM).min(t_end);
     stacked(900, 260, n, &title, &entries, |panels| {
         for (i, panel) in panels.iter().enumerate().take(n) {
             let (whole, zoom) = panel.split_horizontally(610);
-            let u = log.series(Channel::Dac, i);
+            let u = trace.series(Drawn::Dac, i);
             let limit = limits.get(i).copied().flatten();
             let bounds = limit.map(|l| [-l, l]);
-            let range = range_of(std::iter::once(u).chain(bounds.as_ref().map(|b| b.as_slice())));
+            let range = range_union(
+                std::iter::once(u.range()).chain(bounds.as_ref().map(|b| extremes([b.as_slice()]))),
+            );
             let c = &run.metrics[i].command;
             let mut caption = format!("({}) joint {}", letter(i), i + 1);
             if limit.is_some() {
@@ -252,7 +288,7 @@ pub fn command(
             let y_desc = format!("u [{unit}]");
             let mut chart = time_chart(&whole, &caption, t_end, range, &y_desc)?;
             mark_window(&mut chart, window_start, range)?;
-            draw_line(&mut chart, t, u, color(i))?;
+            draw_envelope(&mut chart, u, color(i))?;
             draw_limits(&mut chart, limit, (0.0, t_end))?;
             // The zoom: every sample, as the held (stepped) output it is.
             let mut chart = chart_builder(&zoom)
@@ -270,11 +306,10 @@ pub fn command(
                 .draw()
                 .map_err(err)?;
             let mut steps = Vec::new();
-            for (k, (&tk, &uk)) in t.iter().zip(u).enumerate() {
-                if tk + 1e-12 < z0 || tk > z1 + 1e-12 {
-                    continue;
-                }
-                let next = t.get(k + 1).copied().unwrap_or(tk).min(z1);
+            for (k, &tk) in zoom_t.iter().enumerate() {
+                let uk = zoom_u[k * n + i];
+                let next = zoom_t.get(k + 1).copied().or(after_zoom);
+                let next = next.unwrap_or(tk).min(z1);
                 steps.push((tk, uk));
                 steps.push((next, uk));
             }
@@ -309,28 +344,30 @@ fn draw_limits(
 }
 
 /// Fig. 10: the internal signal `name` (`s`, the sliding surface) of each run that has it,
-/// one panel per run. `bands[k]` is run `k`'s boundary layer per joint (`±phi`, drawn as a
-/// band) if it has one.
+/// one panel per run, from the runs' `traces`. `bands[k]` is run `k`'s boundary layer per
+/// joint (`±phi`, drawn as a band) if it has one.
 pub fn internal_signal(
     runs: &[&RunResult],
+    traces: &[&Trace],
     bands: &[Option<Vec<f64>>],
     name: &str,
     title: &str,
     y_desc: &str,
     window_start: f64,
 ) -> Result<Option<String>> {
-    let with: Vec<(&RunResult, Option<&Vec<f64>>)> = runs
+    let with: Vec<(&RunResult, &Trace, Option<&Vec<f64>>)> = runs
         .iter()
+        .zip(traces)
         .zip(bands)
-        .filter(|(r, _)| r.log.internal_names().contains(&name))
-        .map(|(r, b)| (*r, b.as_ref()))
+        .filter(|((_, t), _)| t.internal_names().contains(&name))
+        .map(|((r, t), b)| (*r, *t, b.as_ref()))
         .collect();
     if with.is_empty() {
         return Ok(None);
     }
-    let n = with[0].0.log.dof();
+    let n = with[0].1.dof();
     let mut entries = joint_entries(n, &format!("{name},"));
-    if with.iter().any(|(_, b)| b.is_some()) {
+    if with.iter().any(|(_, _, b)| b.is_some()) {
         entries.push((
             Mark::Fill(SHADE.mix(0.3), None),
             "boundary layer |s| <= phi".to_owned(),
@@ -338,14 +375,12 @@ pub fn internal_signal(
     }
     entries.push(window_entry(window_start));
     let svg = stacked(900, 360, with.len(), title, &entries, |panels| {
-        for (panel, (run, band)) in panels.iter().zip(&with) {
-            let log = &run.log;
-            let t = log.time();
-            let t_end = run_end(run);
-            let series: Vec<&[f64]> = (0..log.dof())
-                .map(|i| log.internal_by_name(name, i).expect("has the signal"))
+        for (panel, (run, trace, band)) in panels.iter().zip(&with) {
+            let t_end = trace.t_end();
+            let series: Vec<&Envelope> = (0..trace.dof())
+                .map(|i| trace.internal(name, i).expect("has the signal"))
                 .collect();
-            let range = range_of(series.iter().copied());
+            let range = range_union(series.iter().map(|s| s.range()));
             let caption = match band {
                 Some(phi) if phi.iter().all(|p| *p == phi[0]) => {
                     format!(
@@ -384,7 +419,7 @@ pub fn internal_signal(
                 }
             }
             for (i, s) in series.iter().enumerate() {
-                draw_line(&mut chart, t, s, color(i))?;
+                draw_envelope(&mut chart, s, color(i))?;
             }
         }
         Ok(())

@@ -6,13 +6,12 @@
 use std::fmt::Write as _;
 
 use fuzzytrack::scenario::Scenario;
-use fuzzytrack::sim::{Channel, Log};
+use fuzzytrack::sim::Log;
 
 use crate::float_text;
 
 pub use fuzzytrack::scenario::report::{
-    Record, RunResult, add_spreads, command_unit, results, run_all, run_all_keeping,
-    run_one_keeping,
+    Record, RunResult, add_spreads, command_unit, results, run_all, run_all_into, run_all_keeping,
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -71,35 +70,17 @@ pub fn results_csv(scenario: &Scenario, runs: &[RunResult]) -> String {
 }
 
 /// The time series of one run as CSV: `t` and every channel of every joint (`q_ref_1`, ...),
-/// then the controller's internal signals; written to `w` row by row, without holding the
-/// text in memory.
+/// then the controller's internal signals; written to `w` in chunks, without holding the
+/// text in memory (the text of [`crate::timeseries::CsvStream`], which writes it as a run
+/// goes).
 pub fn write_timeseries_csv(
     w: &mut dyn std::io::Write,
     scenario: &Scenario,
     log: &Log,
 ) -> std::io::Result<()> {
-    let n = log.dof();
-    let header = fuzzytrack::scenario::report::timeseries_columns(scenario, log);
-    writeln!(w, "{}", header.join(","))?;
-    let columns: Vec<&[f64]> = Channel::ALL
-        .iter()
-        .flat_map(|&ch| (0..n).map(move |i| log.series(ch, i)))
-        .chain(
-            (0..log.internal_names().len()).flat_map(|k| (0..n).map(move |i| log.internal(k, i))),
-        )
-        .collect();
-    let mut line = Vec::new();
-    for (row, &t) in log.time().iter().enumerate() {
-        line.clear();
-        float_text::push_display(&mut line, t);
-        for c in &columns {
-            line.push(b',');
-            float_text::push_display(&mut line, c[row]);
-        }
-        line.push(b'\n');
-        w.write_all(&line)?;
-    }
-    Ok(())
+    let mut csv = crate::timeseries::CsvStream::new(w, scenario);
+    log.replay(&mut csv);
+    csv.finish().map(|_| ())
 }
 
 // ---------------------------------------------------------------------------------------------

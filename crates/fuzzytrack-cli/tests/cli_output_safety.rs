@@ -20,7 +20,8 @@ fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
     c.env("NO_COLOR", "1")
         .env_remove("SLURM_CPUS_PER_TASK")
-        .env_remove("FUZZYTRACK_MAX_MEMORY");
+        .env_remove("FUZZYTRACK_MAX_MEMORY")
+        .env_remove("FUZZYTRACK_MAX_DISK");
     c
 }
 
@@ -426,17 +427,24 @@ fn temporary_folders_of_killed_processes_are_cleaned_others_reported() {
 }
 
 #[test]
-fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
+fn a_run_too_large_for_the_disk_is_refused_with_ways_out_that_work() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    // The case that aborted with SIGABRT: 99000 s at 1 ms, with time series and figures (a
-    // run without files keeps only its measures and needs no memory for its samples).
+    // The case that once aborted with SIGABRT (out of memory): 99000 s at 1 ms, with time
+    // series and figures. It needs no memory for its samples now (they stream to disk), but
+    // its four time series (about 220 GB) do not fit on this disk (a limit set to 100G, in
+    // case they would).
     let s = short_paper(d, "long.toml", "long", 99000.0);
-    let o = run_in(d, &["compare", s.to_str().unwrap(), "--out", "long"]);
+    let o = bin()
+        .current_dir(d)
+        .env("FUZZYTRACK_MAX_DISK", "100G")
+        .args(["compare", s.to_str().unwrap(), "--out", "long"])
+        .output()
+        .unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("GiB of memory") && err.contains("99000000 samples"),
+        err.contains("GiB of time series") && err.contains("99000000 samples"),
         "{err}"
     );
     assert!(err.contains("sim.duration = "), "{err}");
@@ -450,7 +458,7 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
     let limited = |a: &[&str]| {
         bin()
             .current_dir(d)
-            .env("FUZZYTRACK_MAX_MEMORY", "12M")
+            .env("FUZZYTRACK_MAX_DISK", "12M")
             .args(a)
             .output()
             .unwrap()
@@ -482,14 +490,14 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
             limited(&[&["compare", "w.toml"][..], &files].concat())
         } else if w.contains("fuzzytrack run") {
             // As printed, through the shell.
-            run_hint(w, "e.g. ", d, &[("FUZZYTRACK_MAX_MEMORY", "12M")])
+            run_hint(w, "e.g. ", d, &[("FUZZYTRACK_MAX_DISK", "12M")])
         } else if w.contains("--no-files") {
             limited(&["compare", s.to_str().unwrap(), "--no-files"])
-        } else if w.contains("--max-memory ") {
-            let v = value(w, "--max-memory ");
+        } else if w.contains("--max-disk ") {
+            let v = value(w, "--max-disk ");
             limited(
                 &[
-                    &["compare", s.to_str().unwrap(), "--max-memory", &v][..],
+                    &["compare", s.to_str().unwrap(), "--max-disk", &v][..],
                     &files,
                 ]
                 .concat(),
@@ -503,6 +511,8 @@ fn a_run_too_large_for_memory_is_refused_with_ways_out_that_work() {
     assert!(tried >= 3);
     // A bad limit is bad input.
     let o = limited(&["compare", "--no-files", "--max-memory", "lots"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = limited(&["compare", "--max-disk", "lots"]);
     assert_eq!(o.status.code(), Some(2));
 }
 

@@ -1,4 +1,4 @@
-//! Warnings before running (`scenario::warnings`, and the memory and time-series estimates):
+//! Warnings before running (`scenario::warnings`, and the time-series estimates):
 //! printed on stderr by `scenario check`, `compare`, `run`, `run --trial`, `sweep` (once, not
 //! per trial) and `tune`, never on stdout, whose `--json` stays pure JSON; nothing printed for
 //! a scenario that asks nothing its set-up cannot do. Which set-ups trigger which warning is
@@ -11,7 +11,8 @@ fn bin() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
     c.env("NO_COLOR", "1")
         .env_remove("SLURM_CPUS_PER_TASK")
-        .env_remove("FUZZYTRACK_MAX_MEMORY");
+        .env_remove("FUZZYTRACK_MAX_MEMORY")
+        .env_remove("FUZZYTRACK_MAX_DISK");
     c
 }
 
@@ -127,12 +128,12 @@ fn every_command_warns_on_stderr_before_running_and_only_then() {
 }
 
 #[test]
-fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
+fn large_time_series_are_warned_of_before_anything_runs() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let s = short(d, "paper.toml", "s.toml", false);
     let s = s.to_str().unwrap();
-    // What compare takes, as `scenario check` says.
+    // What compare writes, as `scenario check` says.
     let o = run(&["scenario", "check", s]);
     let out = String::from_utf8_lossy(&o.stdout).into_owned();
     let at = out.find("compare takes about ").expect("the estimate") + 20;
@@ -141,10 +142,14 @@ fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
         [x, "KiB"] => x.parse::<f64>().unwrap() / 1024.0,
         ref other => panic!("{other:?}"),
     };
+    assert!(
+        out.contains("of time series") && out.contains("memory does not depend"),
+        "{out}"
+    );
     let limited = |limit: f64, args: &[&str]| {
         bin()
             .env(
-                "FUZZYTRACK_MAX_MEMORY",
+                "FUZZYTRACK_MAX_DISK",
                 format!("{}K", (limit * 1024.0) as u64),
             )
             .args(args)
@@ -152,7 +157,7 @@ fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
             .unwrap()
     };
     // Over half the limit: a warning; under it: none; over it: compare would refuse. (With
-    // files: a run without them keeps no samples and needs no estimate.)
+    // files: a run without them writes nothing and needs no estimate.)
     let out_dir = d.join("o");
     let files = [
         "--out",
@@ -164,7 +169,7 @@ fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
     let o = limited(1.5 * mib, &compare);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(
-        stderr(&o).contains("warning: this will use about"),
+        stderr(&o).contains("warning: this will write about"),
         "{}",
         stderr(&o)
     );
@@ -174,7 +179,7 @@ fn large_memory_and_time_series_are_warned_of_before_anything_runs() {
     let o = limited(1.5 * mib, &["scenario", "check", s]);
     assert!(o.status.success());
     assert!(
-        stderr(&o).contains("warning: this will use about"),
+        stderr(&o).contains("warning: this will write about"),
         "{}",
         stderr(&o)
     );

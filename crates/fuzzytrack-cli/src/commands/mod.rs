@@ -92,7 +92,7 @@ pub fn one_controller(opts: &RunOptions) -> impl Fn(&str) -> String + '_ {
     }
 }
 
-/// ` --ideal --no-files --max-memory SIZE`, as far as `opts` has them.
+/// ` --ideal --no-files --max-memory SIZE --max-disk SIZE`, as far as `opts` has them.
 pub fn run_flags(opts: &RunOptions) -> String {
     let mut s = String::new();
     if opts.ideal {
@@ -105,16 +105,14 @@ pub fn run_flags(opts: &RunOptions) -> String {
         s.push_str(" --max-memory ");
         s.push_str(&word(m));
     }
+    if let Some(m) = &opts.max_disk {
+        s.push_str(" --max-disk ");
+        s.push_str(&word(m));
+    }
     s
 }
 
-/// What a run keeps: without files only its measures (computed as it goes, so that the
-/// memory does not depend on the run's length), else every sample for the time series and
-/// figures.
-pub fn record(opts: &RunOptions) -> crate::report::Record {
-    if opts.no_files {
-        crate::report::Record::Metrics
-    } else {
-        crate::report::Record::Log
-    }
+/// The memory and disk limits `opts` sets (`--max-memory`, `--max-disk`).
+pub fn limits(opts: &RunOptions) -> (Option<&str>, Option<&str>) {
+    (opts.max_memory.as_deref(), opts.max_disk.as_deref())
 }

@@ -11,7 +11,6 @@ use fuzzytrack::study::{ControllerRun, Sampling, Shard, Study, StudyOptions, Tri
 
 use super::word;
 use crate::output::OutputDir;
-use crate::report;
 use crate::{CliError, RunOptions, term};
 
 fn bad(message: impl std::fmt::Display) -> CliError {
@@ -25,14 +24,15 @@ pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
         .find_controller(name)
         .map_err(|e| CliError::BadInput(anyhow!(e)))?;
     super::warn_setup(&scenario, true);
-    crate::budget::check_runs(
+    let dest = super::out_dir(opts, &format!("{}-{}", scenario.name, controller.name));
+    crate::budget::check_streamed(
         &scenario,
         &[controller],
         !opts.no_files,
-        opts.max_memory.as_deref(),
+        super::limits(opts),
+        &dest,
         &super::one_controller(opts),
     )?;
-    let dest = super::out_dir(opts, &format!("{}-{}", scenario.name, controller.name));
     let out = if opts.no_files {
         None
     } else {
@@ -45,18 +45,15 @@ pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
         scenario.origin,
         if opts.ideal { ", idealised rig" } else { "" }
     ));
-    let runs = vec![report::run_one_keeping(
-        &scenario,
-        controller,
-        super::record(opts),
-    )];
+    let (runs, series) =
+        super::compare::run_streaming(&scenario, &[controller], out.as_ref(), true)?;
     term::note(&format!(
         "  {:<10} {} ({:.1} ms)",
         runs[0].name,
         runs[0].outcome,
         runs[0].wall_seconds * 1e3
     ));
-    super::compare::finish(&scenario, opts.ideal, &runs, out, opts.json, true)
+    super::compare::finish(&scenario, opts.ideal, &runs, series, out, opts.json, true)
 }
 
 /// What `run --trial` was asked for.
@@ -337,14 +334,15 @@ pub fn run_trial(t: &TrialArgs, opts: &RunOptions) -> Result<ExitCode, CliError>
         None => scenario.name.clone(),
     };
     super::warn_setup(&scenario, false);
-    crate::budget::check_runs(
+    let dest = super::out_dir(opts, &label);
+    crate::budget::check_streamed(
         &scenario,
         &controllers,
         !opts.no_files,
-        opts.max_memory.as_deref(),
+        super::limits(opts),
+        &dest,
         &|c| t.command(opts, Some(c)),
     )?;
-    let dest = super::out_dir(opts, &label);
     let out = if opts.no_files {
         None
     } else {
@@ -357,7 +355,8 @@ pub fn run_trial(t: &TrialArgs, opts: &RunOptions) -> Result<ExitCode, CliError>
         nominal.origin,
         study.describe(&draws)
     ));
-    let runs = report::run_all_keeping(&scenario, &controllers, super::record(opts));
+    let (runs, series) =
+        super::compare::run_streaming(&scenario, &controllers, out.as_ref(), true)?;
     for r in &runs {
         term::note(&format!("  {:<10} {}", r.name, r.outcome));
     }
@@ -381,7 +380,7 @@ pub fn run_trial(t: &TrialArgs, opts: &RunOptions) -> Result<ExitCode, CliError>
     if let Some(out) = &out {
         out.write("trial.csv", (study.layout().header() + &rows).as_bytes())?;
     }
-    super::compare::finish(&scenario, false, &runs, out, opts.json, true)
+    super::compare::finish(&scenario, false, &runs, series, out, opts.json, true)
 }
 
 /// Says whether the replayed `rows` of `trial` are the study folder's, byte for byte.

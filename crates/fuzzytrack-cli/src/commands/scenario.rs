@@ -47,11 +47,18 @@ pub fn check(arg: &str) -> Result<ExitCode, CliError> {
         ideal: false,
         no_files: false,
         max_memory: None,
+        max_disk: None,
     };
     let all: Vec<_> = s.controllers.iter().collect();
-    if let Err(CliError::BadInput(e)) =
-        crate::budget::check_runs(&s, &all, true, None, &super::one_controller(&opts))
-    {
+    let dest = super::out_dir(&opts, &s.name);
+    if let Err(CliError::BadInput(e)) = crate::budget::check_streamed(
+        &s,
+        &all,
+        true,
+        (None, None),
+        &dest,
+        &super::one_controller(&opts),
+    ) {
         term::note(&format!(
             "{} `fuzzytrack compare` would refuse it: {e:#}",
             term::yellow("warning:")
@@ -67,7 +74,7 @@ pub fn check(arg: &str) -> Result<ExitCode, CliError> {
         s.sim.period * 1e3,
         s.sim.samples(),
         names.join(", "),
-        crate::budget::describe_compare(&s)?
+        crate::budget::describe_compare(&s, &dest)?
     );
     term::print_stdout(&text).map_err(|e| CliError::Failed(e.into()))?;
     Ok(ExitCode::SUCCESS)

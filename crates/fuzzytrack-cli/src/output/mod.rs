@@ -151,13 +151,10 @@ impl OutputDir {
         self.write_with(rel, |w| w.write_all(bytes))
     }
 
-    /// Writes a file inside the folder through a buffered writer, without holding the whole
-    /// file in memory (flushed to disk by [`OutputDir::commit`]).
-    pub fn write_with(
-        &self,
-        rel: &str,
-        fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-    ) -> Result<()> {
+    /// Opens a file inside the folder to be written as the caller goes (a run's time series,
+    /// while the run goes): unbuffered, for writes of large chunks; flushed to disk by
+    /// [`OutputDir::commit`].
+    pub fn stream(&self, rel: &str) -> Result<StreamFile> {
         let p = self.path(rel);
         let file = {
             let _g = interrupt::guard().ok_or_else(|| anyhow!("interrupted"))?;
@@ -169,12 +166,22 @@ impl OutputDir {
             }
             fs::File::create(&p).with_context(|| format!("cannot write {}", p.display()))?
         };
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, Guarded(file));
+        self.unsynced.lock().expect("not poisoned").push(p);
+        Ok(StreamFile(file))
+    }
+
+    /// Writes a file inside the folder through a buffered writer, without holding the whole
+    /// file in memory (flushed to disk by [`OutputDir::commit`]).
+    pub fn write_with(
+        &self,
+        rel: &str,
+        fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    ) -> Result<()> {
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, self.stream(rel)?);
         fill(&mut w)
             .and_then(|()| w.flush())
-            .with_context(|| format!("cannot write {}", p.display()))?;
+            .with_context(|| format!("cannot write {}", self.path(rel).display()))?;
         w.into_inner().map_err(|e| anyhow!("{}", e.error()))?;
-        self.unsynced.lock().expect("not poisoned").push(p);
         Ok(())
     }
 
@@ -267,11 +274,11 @@ impl Drop for OutputDir {
     }
 }
 
-/// A file whose every write holds the writers' lock, so that none lands in a temporary
-/// folder after a signal removed it.
-struct Guarded(fs::File);
+/// A file of an output folder being written: every write holds the writers' lock, so that none
+/// lands in a temporary folder after a signal removed it.
+pub struct StreamFile(fs::File);
 
-impl Write for Guarded {
+impl Write for StreamFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let _g = interrupt::guard().ok_or_else(|| std::io::Error::other("ending on a signal"))?;
         self.0.write(buf)

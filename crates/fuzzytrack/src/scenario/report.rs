@@ -12,7 +12,7 @@ use super::{NamedController, Scenario};
 use crate::control::Controller;
 use crate::metrics::{self, CommandMetrics, ErrorMetrics, JointMetrics};
 use crate::rig::ActuatorParams;
-use crate::sim::{Channel, Log, Outcome};
+use crate::sim::{Channel, Log, LogSink, Outcome};
 
 /// One controller's run.
 #[derive(Debug, Clone)]
@@ -99,6 +99,79 @@ fn run_all_with(
         });
     }
     results.into_iter().flatten().collect()
+}
+
+/// Runs the given controllers of `scenario` as [`run_all`] does, handing every row of run `k`
+/// to `sinks[k]` (a streamed time series, the data of a figure) instead of keeping it: each
+/// result has its measures (computed as the run goes, [`metrics::OnlineMetrics`], the same
+/// numbers to the bit as [`run_all`]'s) and an empty log, so the memory of the runs does not
+/// depend on their length. Returns each result with its sink.
+///
+/// # Panics
+/// If `sinks` and `controllers` differ in length.
+#[must_use]
+pub fn run_all_into<S: LogSink + Send>(
+    scenario: &Scenario,
+    controllers: &[&NamedController],
+    sinks: Vec<S>,
+) -> Vec<(RunResult, S)> {
+    assert_eq!(sinks.len(), controllers.len(), "one sink per controller");
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut pending: Vec<_> = controllers.iter().zip(sinks).collect();
+    let mut results = Vec::with_capacity(pending.len());
+    while !pending.is_empty() {
+        let rest = pending.split_off(threads.min(pending.len()));
+        std::thread::scope(|s| {
+            let handles: Vec<_> = pending
+                .drain(..)
+                .map(|(c, mut sink)| {
+                    s.spawn(move || {
+                        let mut controller = c.instantiate().expect("validated with the scenario");
+                        let r = run_controller_into(scenario, &c.name, &mut controller, &mut sink);
+                        (r, sink)
+                    })
+                })
+                .collect();
+            for h in handles {
+                results.push(h.join().expect("a simulation thread panicked"));
+            }
+        });
+        pending = rest;
+    }
+    results
+}
+
+/// Runs `controller` in the closed loop of `scenario`, measuring it as it goes and handing
+/// every row to `sink` too; the result is called `name` and keeps no samples.
+fn run_controller_into<C: Controller + ?Sized, S: LogSink + ?Sized>(
+    scenario: &Scenario,
+    name: &str,
+    controller: &mut C,
+    sink: &mut S,
+) -> RunResult {
+    let mut sim = scenario.simulation();
+    let mut both = (
+        metrics::OnlineMetrics::new(
+            scenario.sim.period,
+            &scenario.command_limits(),
+            &scenario.metrics,
+        ),
+        sink,
+    );
+    let start = Instant::now();
+    let outcome = sim
+        .run_into(controller, &mut both, None)
+        .expect("controllers are built for the scenario's robot");
+    let wall_seconds = start.elapsed().as_secs_f64();
+    RunResult {
+        name: name.to_owned(),
+        outcome,
+        metrics: both.0.finish(),
+        samples: both.0.rows(),
+        log: Log::with_capacity(scenario.rig.dof(), 0),
+        wall_seconds,
+        spread: None,
+    }
 }
 
 /// Runs one controller of `scenario`.
@@ -470,7 +543,14 @@ pub fn results(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> Results 
 /// internal signals (`V_1`, `s_2`, ...).
 #[must_use]
 pub fn timeseries_columns(scenario: &Scenario, log: &Log) -> Vec<String> {
-    let n = log.dof();
+    timeseries_header(scenario, log.dof(), log.internal_names())
+}
+
+/// [`timeseries_columns`] of a run of `dof` joints whose controller has the internal signals
+/// `internal_names`.
+#[must_use]
+pub fn timeseries_header(scenario: &Scenario, dof: usize, internal_names: &[&str]) -> Vec<String> {
+    let n = dof;
     let unit = command_unit(scenario);
     let torque = unit == "N m";
     let mut header = vec!["t_s".to_owned()];
@@ -487,7 +567,7 @@ pub fn timeseries_columns(scenario: &Scenario, log: &Log) -> Vec<String> {
             ));
         }
     }
-    for name in log.internal_names() {
+    for name in internal_names {
         for i in 0..n {
             header.push(format!("{name}_{}", i + 1));
         }

@@ -113,6 +113,33 @@ impl LogSink for NoLog {
     fn record(&mut self, _row: &Row<'_>) {}
 }
 
+/// Both sinks, each given every row (the measures of a run and its streamed time series, for
+/// instance).
+impl<A: LogSink, B: LogSink> LogSink for (A, B) {
+    fn begin(&mut self, dof: usize, internal_names: &'static [&'static str]) {
+        self.0.begin(dof, internal_names);
+        self.1.begin(dof, internal_names);
+    }
+
+    #[inline]
+    fn record(&mut self, row: &Row<'_>) {
+        self.0.record(row);
+        self.1.record(row);
+    }
+}
+
+/// A borrowed sink.
+impl<S: LogSink + ?Sized> LogSink for &mut S {
+    fn begin(&mut self, dof: usize, internal_names: &'static [&'static str]) {
+        (**self).begin(dof, internal_names);
+    }
+
+    #[inline]
+    fn record(&mut self, row: &Row<'_>) {
+        (**self).record(row);
+    }
+}
+
 /// What the first half of a period found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ReadPhase {

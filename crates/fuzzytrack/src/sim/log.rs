@@ -209,6 +209,30 @@ impl Log {
     }
 }
 
+impl Log {
+    /// Hands the recorded rows to `sink` as the run did: [`LogSink::begin`](super::LogSink)
+    /// with the joint count and the internal signals, then every row in order.
+    pub fn replay<S: super::LogSink + ?Sized>(&self, sink: &mut S) {
+        let n = self.dof;
+        sink.begin(n, self.internal_names);
+        let mut values = vec![0.0; Channel::ALL.len() * n];
+        let mut internals = vec![0.0; self.internal_names.len() * n];
+        for (r, &t) in self.time.iter().enumerate() {
+            for (c, &ch) in Channel::ALL.iter().enumerate() {
+                for j in 0..n {
+                    values[c * n + j] = self.series(ch, j)[r];
+                }
+            }
+            for k in 0..self.internal_names.len() {
+                for j in 0..n {
+                    internals[k * n + j] = self.internal(k, j)[r];
+                }
+            }
+            sink.record(&super::Row::from_flat(t, n, &values, &internals));
+        }
+    }
+}
+
 impl super::LogSink for Log {
     /// Clears the log for a run (see [`Log::reset`]).
     fn begin(&mut self, dof: usize, internal_names: &'static [&'static str]) {

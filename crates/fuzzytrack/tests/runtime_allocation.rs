@@ -170,8 +170,15 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
     let mut s = Scenario::paper();
     // Long enough that the plant's clock cannot end the run before CYCLES cycles.
     s.sim.duration = 30.0;
-    // Also with the plant sending raw ADC counts, converted and differentiated here.
-    for (lockstep, counts) in [(true, false), (false, false), (true, true), (false, true)] {
+    // Also with the plant sending raw ADC counts, converted and differentiated here, and with
+    // both ends busy-polling.
+    for (lockstep, counts, busy) in [
+        (true, false, false),
+        (false, false, false),
+        (true, true, false),
+        (false, true, false),
+        (false, false, true),
+    ] {
         let key = Key::new(b"a key of sixteen bytes or more").unwrap();
         let cfg = ServeConfig {
             listen: "127.0.0.1:0".parse().unwrap(),
@@ -184,6 +191,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
             idle_timeout: Some(std::time::Duration::from_secs(10)),
             lockstep_timeout: std::time::Duration::from_secs(10),
             counts,
+            busy_poll: busy.then_some(std::time::Duration::from_micros(300)),
         };
         let sock = server::bind(&cfg).unwrap();
         let addr = sock.local_addr().unwrap();
@@ -203,6 +211,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
                     link_timeout_periods: 100_000,
                     lockstep_timeout: std::time::Duration::from_secs(10),
                     sensors: Some(s.rig.joints.clone()),
+                    busy_poll: busy.then_some(std::time::Duration::from_micros(300)),
                     ..UdpConfig::new(addr, s.sim.period)
                 },
                 2,
@@ -235,7 +244,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
         assert_eq!(
             after - before,
             0,
-            "lockstep {lockstep}, counts {counts}: {outcome}"
+            "lockstep {lockstep}, counts {counts}, busy {busy}: {outcome}"
         );
         assert!(
             matches!(
@@ -247,9 +256,12 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
                     ..
                 }
             ),
-            "lockstep {lockstep}, counts {counts}: {outcome}"
+            "lockstep {lockstep}, counts {counts}, busy {busy}: {outcome}"
         );
-        assert_eq!(stats.cycles, CYCLES, "lockstep {lockstep}, counts {counts}");
+        assert_eq!(
+            stats.cycles, CYCLES,
+            "lockstep {lockstep}, counts {counts}, busy {busy}"
+        );
         // Every round trip the rig reported was recorded. In lockstep every state after the
         // first reports the round trip of the command before it; against a plant on its own
         // clock a state reports none until a command arrived in its period, which a loaded
@@ -258,7 +270,7 @@ fn cycles_against_a_plant_over_udp_allocate_nothing() {
         assert_eq!(
             stats.round_trip.count(),
             reported,
-            "lockstep {lockstep}, counts {counts}"
+            "lockstep {lockstep}, counts {counts}, busy {busy}"
         );
         if lockstep {
             assert_eq!(reported, CYCLES - 1);

@@ -67,6 +67,43 @@ fn lockstep_reproduces_the_run_bit_for_bit_with_and_without_a_key() {
 }
 
 #[test]
+fn busy_polling_at_both_ends_changes_nothing_but_the_waiting() {
+    // Lockstep: the same bits. On the plant's clock: every command applied in its period but
+    // those a loaded machine delays (the watchdog is far), the run completed.
+    let s = paper(1.0);
+    let (expected_outcome, expected) = reference(&s, "FLC");
+    let busy = |lockstep, s: &fuzzytrack::scenario::Scenario| ServeConfig {
+        busy_poll: Some(Duration::from_micros(300)),
+        watchdog_periods: 1000,
+        ..serve_config(s, lockstep, None)
+    };
+    let (addr, plant) = serve(&s, busy(true, &s));
+    let config = fuzzytrack::hardware::udp::UdpConfig {
+        busy_poll: Some(Duration::from_micros(300)),
+        ..client_config(&s, addr, None)
+    };
+    let (outcome, log, _) = control(&s, "FLC", config);
+    assert_eq!(outcome.unwrap(), expected_outcome);
+    same_log(&log, &expected);
+    plant.join().unwrap().result.unwrap();
+    let (_serial, s) = real_time(0.4);
+    let (addr, plant) = serve(&s, busy(false, &s));
+    let config = fuzzytrack::hardware::udp::UdpConfig {
+        busy_poll: Some(Duration::from_micros(300)),
+        link_timeout_periods: 1000,
+        ..client_config(&s, addr, None)
+    };
+    let (outcome, log, _) = control(&s, "FLC", config);
+    assert!(outcome.as_ref().unwrap().is_completed(), "{outcome:?}");
+    assert!(!log.is_empty());
+    let served = plant.join().unwrap();
+    served.result.unwrap();
+    // (The plant's clock runs on while the controller ends its run.)
+    assert!(served.sessions[0].periods >= s.sim.samples() as u64);
+    assert_eq!(served.sessions[0].ended, "the controller stopped the run");
+}
+
+#[test]
 fn lockstep_through_a_bad_network_still_reproduces_the_run() {
     // Random losses (2 %), bursts of 6 lost packets every 700, duplicates, packets delayed
     // past later ones (reordering), corrupted bytes, and replays of packets seen before, in

@@ -48,6 +48,11 @@ pub struct ControlArgs {
     /// Periods without a state from a UDP plant before the link counts as lost.
     #[arg(long, default_value_t = 10, value_name = "N")]
     pub link_timeout: u32,
+    /// Spin instead of sleeping for US µs before each of a UDP plant's states is due: no
+    /// wake-up latency for a state arriving then; costs about US per period of the control
+    /// thread's CPU (200 at 1 ms: 20 %).
+    #[arg(long, value_name = "US")]
+    pub busy_poll: Option<u64>,
     /// How long to wait for a UDP plant's first state [s].
     #[arg(long, default_value_t = 3.0, value_name = "S")]
     pub start_timeout: f64,
@@ -103,6 +108,7 @@ fn hardware(a: &ControlArgs, s: &Scenario) -> Result<Box<dyn Hardware + Send>, C
             key: super::rig::key(a.key_file.as_deref())?,
             start_timeout: Duration::from_secs_f64(a.start_timeout),
             link_timeout_periods: a.link_timeout,
+            busy_poll: super::rig::busy_poll(a.busy_poll, s.sim.period)?,
             // For a plant that sends raw counts.
             sensors: Some(s.rig.joints.clone()),
             ..UdpConfig::new(plant, s.sim.period)

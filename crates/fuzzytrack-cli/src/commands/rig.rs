@@ -61,6 +61,10 @@ pub struct ServeArgs {
     /// scenario's sensor model and estimates the velocity (docs/protocol.md, kind 1).
     #[arg(long)]
     pub counts: bool,
+    /// Spin instead of sleeping for US µs after each state, when its command is due: no
+    /// wake-up latency for a command arriving then; costs up to US per period of one CPU.
+    #[arg(long, value_name = "US")]
+    pub busy_poll: Option<u64>,
     #[command(flatten)]
     pub rt: RtArgs,
 }
@@ -89,6 +93,18 @@ pub fn key(file: Option<&std::path::Path>) -> Result<Option<Key>, CliError> {
     Key::new(&bytes)
         .map(Some)
         .map_err(|e| bad(format!("shared key: {e}")))
+}
+
+/// `--busy-poll US` as a window: at most one control period.
+pub fn busy_poll(us: Option<u64>, period: f64) -> Result<Option<Duration>, CliError> {
+    match us {
+        None => Ok(None),
+        Some(us) if us == 0 || us as f64 > period * 1e6 => Err(bad(format!(
+            "--busy-poll {us}: microseconds from 1 to the control period ({} µs)",
+            period * 1e6
+        ))),
+        Some(us) => Ok(Some(Duration::from_micros(us))),
+    }
 }
 
 /// Runs `fuzzytrack rig ...`.
@@ -138,6 +154,7 @@ pub fn run(c: &RigCommand) -> Result<ExitCode, CliError> {
         idle_timeout: a.idle_timeout.map(Duration::from_secs_f64),
         lockstep_timeout: Duration::from_secs(2),
         counts: a.counts,
+        busy_poll: busy_poll(a.busy_poll, s.sim.period)?,
     };
     let sock = server::bind(&cfg).map_err(|e| match e {
         server::ServeError::NeedsKey(m) => bad(format!("--listen: {m}")),

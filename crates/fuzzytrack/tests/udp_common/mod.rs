@@ -88,6 +88,7 @@ pub fn serve_config(s: &Scenario, lockstep: bool, key: Option<Key>) -> ServeConf
         idle_timeout: Some(Duration::from_secs(5)),
         lockstep_timeout: Duration::from_secs(2),
         counts: false,
+        busy_poll: None,
     }
 }
 

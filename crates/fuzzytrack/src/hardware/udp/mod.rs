@@ -18,13 +18,15 @@
 
 pub mod protocol;
 pub mod server;
+pub mod socket;
 
 use std::net::{IpAddr, SocketAddr, UdpSocket};
-use std::os::fd::AsRawFd;
 use std::time::{Duration, Instant};
 
 pub use protocol::Key;
 use protocol::{Command, Kind, MAX_PACKET, Reject, State, flags, status};
+pub use socket::readable;
+use socket::{BATCH, Batch};
 
 use super::{Applied, Fault, Hardware, HardwareError, Reading, Report, Sample};
 use crate::rig::{DifferentiatorState, JointRigParams, VelocityEstimator};
@@ -47,6 +49,11 @@ pub struct UdpConfig {
     pub lockstep_retry: Duration,
     /// ... and give up after this long without one.
     pub lockstep_timeout: Duration,
+    /// Spin instead of sleeping for this long before the plant's next state is due (the last
+    /// one's arrival plus a period; in lockstep, from the command on): a state arriving then
+    /// is taken without the scheduler's wake-up latency. Costs about this over the period
+    /// of the control thread's CPU. `None`: always sleep in `ppoll`.
+    pub busy_poll: Option<Duration>,
     /// The scenario's rig (each joint's position sensor and velocity estimator), to convert
     /// the states of a plant that sends raw counts; `None` refuses such a plant.
     pub sensors: Option<Vec<JointRigParams>>,
@@ -65,6 +72,7 @@ impl UdpConfig {
             link_timeout_periods: 10,
             lockstep_retry: Duration::from_millis(5),
             lockstep_timeout: Duration::from_secs(2),
+            busy_poll: None,
             sensors: None,
         }
     }
@@ -85,51 +93,6 @@ impl UdpConfig {
         }
         Ok(())
     }
-}
-
-/// Waits until `sock` has a packet to read or `deadline` passes; `true` when it has one.
-/// `ppoll` sleeps to the microsecond, where a socket's receive time-out is rounded up to the
-/// kernel's tick (4 ms at 250 Hz), longer than a control period.
-///
-/// # Errors
-/// The system's error (not for an interrupted wait: that waits on).
-pub fn readable(sock: &UdpSocket, deadline: Instant) -> std::io::Result<bool> {
-    loop {
-        let left = deadline.saturating_duration_since(Instant::now());
-        let ts = libc::timespec {
-            tv_sec: left.as_secs() as libc::time_t,
-            tv_nsec: libc::c_long::from(left.subsec_nanos() as i32),
-        };
-        let mut fd = libc::pollfd {
-            fd: sock.as_raw_fd(),
-            events: libc::POLLIN,
-            revents: 0,
-        };
-        // SAFETY: one valid pollfd, a valid timespec, no signal mask.
-        let r = unsafe { libc::ppoll(&raw mut fd, 1, &raw const ts, std::ptr::null()) };
-        match r {
-            0 => return Ok(false),
-            r if r > 0 => return Ok(true),
-            _ => {
-                let e = std::io::Error::last_os_error();
-                if e.kind() != std::io::ErrorKind::Interrupted {
-                    return Err(e);
-                }
-            }
-        }
-    }
-}
-
-/// A receive that found nothing (time-out, interrupted, an ICMP refusal from a plant not yet
-/// or no longer there): wait on.
-fn quiet(e: &std::io::Error) -> bool {
-    matches!(
-        e.kind(),
-        std::io::ErrorKind::WouldBlock
-            | std::io::ErrorKind::TimedOut
-            | std::io::ErrorKind::ConnectionRefused
-            | std::io::ErrorKind::Interrupted
-    )
 }
 
 /// Packets dropped by the controller's end, by reason.
@@ -160,7 +123,7 @@ pub struct UdpRig {
     state: State,
     pending: bool,
     command: Command,
-    buf: [u8; MAX_PACKET],
+    batch: Batch,
     out: [u8; MAX_PACKET],
     out_len: usize,
     session: u64,
@@ -181,6 +144,8 @@ pub struct UdpRig {
     differentiators: Vec<DifferentiatorState>,
     /// Sequence number of the last state converted from counts.
     last_converted: Option<u64>,
+    /// When the plant's next state is due (the last one's arrival plus a period).
+    next_due: Option<Instant>,
 }
 
 /// Why a controller cannot use a plant's raw counts.
@@ -239,7 +204,7 @@ impl UdpRig {
             state: State::new(dof),
             pending: false,
             command: Command::new(dof),
-            buf: [0; MAX_PACKET],
+            batch: Batch::default(),
             out: [0; MAX_PACKET],
             out_len: 0,
             session: 0,
@@ -257,6 +222,7 @@ impl UdpRig {
             refused: None,
             differentiators: vec![DifferentiatorState::default(); dof],
             last_converted: None,
+            next_due: None,
         })
     }
 
@@ -303,12 +269,16 @@ impl UdpRig {
             protocol::encode_command(&self.command, self.config.key.as_ref(), &mut self.out);
     }
 
-    /// Checks the packet of `len` bytes in `self.buf`; `true` when it is a valid state newer
-    /// than the last accepted, now in `self.state`. Counts what it drops.
-    fn accept(&mut self, len: usize) -> bool {
+    /// Checks datagram `i` of the last batch; `true` when it is a valid state newer than the
+    /// last accepted, now in `self.state`. Counts what it drops.
+    fn accept(&mut self, i: usize) -> bool {
         let mut s = self.state;
         let key = self.config.key.as_ref();
-        match protocol::decode_state(&self.buf[..len], self.dof, key, &mut s) {
+        let decoded = match self.batch.packet(i) {
+            Some(packet) => protocol::decode_state(packet, self.dof, key, &mut s),
+            None => Err(Reject::Size),
+        };
+        match decoded {
             Err(Reject::Size) => self.dropped.size += 1,
             Err(Reject::Tag) => self.dropped.tag += 1,
             Err(Reject::Kind) => self.dropped.kind += 1,
@@ -384,35 +354,45 @@ impl UdpRig {
     }
 
     /// Waits until `deadline` for a valid state newer than the last accepted; `true` when one
-    /// is in `self.state`. Then takes any newer one already queued, so that a controller that
+    /// is in `self.state`. Takes every datagram queued with it, so that a controller that
     /// fell behind answers the plant's latest state, not an old one.
     fn receive_until(&mut self, deadline: Instant) -> Result<bool, HardwareError> {
         loop {
-            let now = Instant::now();
-            if now >= deadline {
+            if Instant::now() >= deadline {
                 return Ok(false);
             }
+            let spin = self.config.busy_poll.map(|w| {
+                let due = self.next_due.unwrap_or_else(Instant::now);
+                (due.checked_sub(w).unwrap_or(due), deadline)
+            });
             let sock = self.socket.as_ref().expect("configured");
-            if !readable(sock, deadline).map_err(|e| Fault::Io { kind: e.kind() })? {
+            if !socket::wait(sock, deadline, spin).map_err(|e| Fault::Io { kind: e.kind() })? {
                 return Ok(false);
             }
-            let len = match sock.recv(&mut self.buf) {
-                Ok(len) => len,
-                Err(e) if quiet(&e) => continue,
-                Err(e) => return Err(Fault::Io { kind: e.kind() }.into()),
-            };
-            if self.accept(len) {
-                while let Some(len) = self.recv_queued() {
-                    self.accept(len);
-                }
+            if self.take_queued()? {
+                self.next_due = (!self.lockstep).then(|| Instant::now() + self.period());
                 return Ok(true);
             }
         }
     }
 
-    /// A packet already queued on the socket, without waiting (the socket does not block).
-    fn recv_queued(&mut self) -> Option<usize> {
-        self.socket.as_ref()?.recv(&mut self.buf).ok()
+    /// Every datagram queued on the socket, a batch per system call (one, while the
+    /// controller keeps up); `true` when one was a valid state newer than the last accepted.
+    fn take_queued(&mut self) -> Result<bool, HardwareError> {
+        let mut fresh = false;
+        loop {
+            let sock = self.socket.as_ref().expect("configured");
+            let got = self
+                .batch
+                .recv(sock)
+                .map_err(|e| Fault::Io { kind: e.kind() })?;
+            for i in 0..got {
+                fresh |= self.accept(i);
+            }
+            if got < BATCH {
+                return Ok(fresh);
+            }
+        }
     }
 
     fn period(&self) -> Duration {
@@ -485,6 +465,7 @@ impl Hardware for UdpRig {
         self.kind = None;
         self.refused = None;
         self.last_converted = None;
+        self.next_due = None;
         for d in &mut self.differentiators {
             d.reset();
         }

@@ -45,6 +45,10 @@ pub struct ServeConfig {
     /// instead of angles and velocities. A joint whose hardware has no counts latches the
     /// DEVICE fault at once.
     pub counts: bool,
+    /// Spin instead of sleeping for this long after sending a state, when its command is due:
+    /// a command arriving then is taken without the scheduler's wake-up latency. Costs up to
+    /// this over the period of the serving thread's CPU. `None`: always sleep in `ppoll`.
+    pub busy_poll: Option<Duration>,
 }
 
 /// What one session saw.
@@ -109,6 +113,8 @@ struct Plant<'a, H: Hardware + ?Sized> {
     latched: u32,
     misses: u32,
     recent: [bool; 100],
+    /// The last period whose command arrived (no spinning for it once it has).
+    answered: Option<u64>,
 }
 
 /// Opens the socket of `cfg.listen` (port 0: any free port; see `local_addr`).
@@ -200,6 +206,7 @@ pub fn serve_on<H: Hardware + ?Sized>(
             latched: 0,
             misses: 0,
             recent: [true; 100],
+            answered: None,
         };
         plant.state.hello = hello;
         plant.run()?;
@@ -408,7 +415,12 @@ impl<H: Hardware + ?Sized> Plant<'_, H> {
             if now >= deadline {
                 return Ok(Got::Nothing);
             }
-            if !super::readable(self.sock, deadline)? {
+            let spin = self
+                .cfg
+                .busy_poll
+                .filter(|_| self.answered != Some(k))
+                .map(|w| (self.sent_at, self.sent_at + w));
+            if !super::socket::wait(self.sock, deadline, spin)? {
                 return Ok(Got::Nothing);
             }
             let (len, from) = match self.sock.recv_from(&mut self.inbuf) {
@@ -450,6 +462,7 @@ impl<H: Hardware + ?Sized> Plant<'_, H> {
                     let rtt = self.sent_at.elapsed().as_nanos();
                     self.state.round_trip_ns = u32::try_from(rtt).unwrap_or(u32::MAX - 1);
                     self.command = c;
+                    self.answered = Some(k);
                     return Ok(Got::Current);
                 }
                 Ok(()) if k > 0 && c.seq == k - 1 => return Ok(Got::Repeat),

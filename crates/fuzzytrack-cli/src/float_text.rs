@@ -133,6 +133,32 @@ fn is_halfway(x: f64, len: usize) -> bool {
     exact.ilog10() as usize + 1 == len + 1
 }
 
+/// Whether zmij's text of a number has an exponent (`e-7`, `e+16`, `e-308`: in its last five
+/// bytes; four byte compares, cheaper than a search).
+#[inline]
+fn has_exponent(text: &[u8]) -> bool {
+    let n = text.len();
+    (2..=5).any(|back| n >= back && text[n - back] == b'e')
+}
+
+/// The significant digits of a number written without an exponent (`-0.00120` has 2, `1200`
+/// has 2, `0` none): its digits without the leading and the trailing zeros.
+fn significant_digits(text: &[u8]) -> usize {
+    let digits = || text.iter().filter(|b| b.is_ascii_digit());
+    let total = digits().count();
+    let leading = digits().take_while(|&&b| b == b'0').count();
+    if leading == total {
+        return 0;
+    }
+    let trailing = text
+        .iter()
+        .rev()
+        .filter(|b| b.is_ascii_digit())
+        .take_while(|&&b| b == b'0')
+        .count();
+    total - leading - trailing
+}
+
 fn parse_exponent(text: &[u8]) -> i32 {
     let (negative, digits) = match text.first() {
         Some(b'-') => (true, &text[1..]),
@@ -158,14 +184,17 @@ fn shortest(x: f64) -> Option<Shortest> {
 /// Appends `x` as `format!("{x}")` would.
 pub fn push_display(out: &mut Vec<u8>, x: f64) {
     // zmij writes the digits in place for decimal exponents -5 to 15 (`0.001234`, `12.34`,
-    // `1234.0`): the same text, but for the `.0` of integers.
-    if x.is_finite() && !may_be_halfway(x) {
+    // `1234.0`): the same text, but for the `.0` of integers, unless `x` is halfway between
+    // two shortest candidates (checked from the digits, only for the few `x` that may be).
+    if x.is_finite() {
         let mut buffer = zmij::Buffer::new();
         let text = buffer.format_finite(x).as_bytes();
-        // An exponent (`e-7`, `e+16`, `e-308`) is in the last five bytes.
-        if !text[text.len().saturating_sub(5)..].contains(&b'e') {
-            out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
-            return;
+        if !has_exponent(text) {
+            let text = text.strip_suffix(b".0").unwrap_or(text);
+            if !may_be_halfway(x) || !is_halfway(x, significant_digits(text)) {
+                out.extend_from_slice(text);
+                return;
+            }
         }
     }
     let Some(s) = shortest(x) else {

@@ -167,7 +167,7 @@ impl OutputDir {
             fs::File::create(&p).with_context(|| format!("cannot write {}", p.display()))?
         };
         self.unsynced.lock().expect("not poisoned").push(p);
-        Ok(StreamFile(file))
+        Ok(StreamFile::new(file))
     }
 
     /// Writes a file inside the folder through a buffered writer, without holding the whole
@@ -275,16 +275,64 @@ impl Drop for OutputDir {
 }
 
 /// A file of an output folder being written: every write holds the writers' lock, so that none
-/// lands in a temporary folder after a signal removed it.
-pub struct StreamFile(fs::File);
+/// lands in a temporary folder after a signal removed it. Every [`WRITEBACK`] bytes it asks the
+/// kernel to start writing them out (Linux's `sync_file_range`, which does not wait), so that
+/// the disk works while the program goes on and the `fsync` of [`OutputDir::commit`] waits only
+/// for the rest.
+pub struct StreamFile {
+    file: fs::File,
+    written: u64,
+    handed: u64,
+}
+
+/// Bytes of a file after which their write-out is started.
+const WRITEBACK: u64 = 1 << 20;
+
+impl StreamFile {
+    fn new(file: fs::File) -> Self {
+        Self {
+            file,
+            written: 0,
+            handed: 0,
+        }
+    }
+
+    /// Starts the write-out of what was written since the last call; does not wait.
+    fn start_writeback(&mut self) {
+        #[cfg(target_os = "linux")]
+        {
+            use std::os::fd::AsRawFd;
+            let (from, len) = (self.handed, self.written - self.handed);
+            if let (Ok(from), Ok(len)) = (i64::try_from(from), i64::try_from(len)) {
+                // SAFETY: the descriptor is this open file's; the call only starts the
+                // write-out of the given range of its dirty pages (a failure is harmless: the
+                // fsync at the commit writes everything anyway).
+                unsafe {
+                    libc::sync_file_range(
+                        self.file.as_raw_fd(),
+                        from,
+                        len,
+                        libc::SYNC_FILE_RANGE_WRITE,
+                    );
+                }
+            }
+        }
+        self.handed = self.written;
+    }
+}
 
 impl Write for StreamFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
         let _g = interrupt::guard().ok_or_else(|| std::io::Error::other("ending on a signal"))?;
-        self.0.write(buf)
+        let n = self.file.write(buf)?;
+        self.written += n as u64;
+        if self.written - self.handed >= WRITEBACK {
+            self.start_writeback();
+        }
+        Ok(n)
     }
 
     fn flush(&mut self) -> std::io::Result<()> {
-        self.0.flush()
+        self.file.flush()
     }
 }

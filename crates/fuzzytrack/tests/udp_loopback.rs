@@ -260,9 +260,15 @@ fn a_plant_fault_ends_the_run_in_the_period_it_is_reported() {
 
 #[test]
 fn a_silent_plant_ends_a_real_time_run_within_the_link_timeout() {
-    // The plant's packets stop after 300 states (the plant process died).
+    // The plant's packets stop after 300 states (the plant process died). Its watchdog is far
+    // beyond what a loaded machine's stalls can trip (here the controller's reaction is
+    // tested, not the plant's: 10 periods tripped it at 0.44 s at load 10).
     let (_serial, s) = real_time(4.0);
-    let (addr, _plant) = serve(&s, serve_config(&s, false, None));
+    let cfg = ServeConfig {
+        watchdog_periods: 10_000,
+        ..serve_config(&s, false, None)
+    };
+    let (addr, _plant) = serve(&s, cfg);
     let proxy = Proxy::start(addr, LIMIT, |dir, i, _| {
         if dir == Dir::ToController && i >= 300 {
             Act::Drop

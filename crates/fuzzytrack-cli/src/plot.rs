@@ -305,14 +305,12 @@ pub fn command(
                 .x_desc("time [s]")
                 .draw()
                 .map_err(err)?;
-            let mut steps = Vec::new();
-            for (k, &tk) in zoom_t.iter().enumerate() {
-                let uk = zoom_u[k * n + i];
-                let next = zoom_t.get(k + 1).copied().or(after_zoom);
-                let next = next.unwrap_or(tk).min(z1);
-                steps.push((tk, uk));
-                steps.push((next, uk));
-            }
+            let steps = zoom_steps(
+                zoom_t,
+                zoom_u.iter().skip(i).step_by(n).copied(),
+                after_zoom,
+                z1,
+            );
             chart
                 .draw_series(LineSeries::new(steps, color(i).stroke_width(2)))
                 .map_err(err)?;
@@ -320,6 +318,24 @@ pub fn command(
         }
         Ok(())
     })
+}
+
+/// The zoom of a command as the held output it is: each sample `(t_k, u_k)` of the zoom (times
+/// `t`, values `u`) held until the next sample's time (`after` for the last, the time of the
+/// sample after the zoom, if any), at most `z1`.
+fn zoom_steps(
+    t: &[f64],
+    u: impl Iterator<Item = f64>,
+    after: Option<f64>,
+    z1: f64,
+) -> Vec<(f64, f64)> {
+    let mut steps = Vec::with_capacity(2 * t.len());
+    for (k, (&tk, uk)) in t.iter().zip(u).enumerate() {
+        let next = t.get(k + 1).copied().or(after).unwrap_or(tk).min(z1);
+        steps.push((tk, uk));
+        steps.push((next, uk));
+    }
+    steps
 }
 
 /// The DAC limits `±limit` as dashed lines over `[t0, t1]`.
@@ -565,6 +581,43 @@ mod tests {
         let e = envelope(&x, &y, 100);
         assert!(e.len() <= 200);
         assert!(e.iter().any(|p| p.1 == 1.0) && e.iter().any(|p| p.1 == -1.0));
+    }
+
+    /// The zoom drawn from a trace is every sample of the whole series inside the zoom's
+    /// window, each held until the next sample (of the whole series) or the window's end.
+    #[test]
+    fn the_zoom_holds_every_sample_of_its_window_until_the_next() {
+        use fuzzytrack::sim::{LogSink, Row};
+        let (n, period, window) = (2, 1e-3, 2.0);
+        for samples in [10_000, 4_000, 60] {
+            let t: Vec<f64> = (0..samples).map(|k| k as f64 * period).collect();
+            let u: Vec<f64> = (0..samples).map(|k| (k as f64 * 0.37).sin()).collect();
+            let mut trace = crate::trace::Trace::new(samples, period, window);
+            trace.begin(n, &[]);
+            let mut values = vec![0.0; fuzzytrack::sim::Channel::ALL.len() * n];
+            for (&tk, &uk) in t.iter().zip(&u) {
+                let dac = fuzzytrack::sim::Channel::Dac as usize * n;
+                values[dac] = uk;
+                values[dac + 1] = -uk;
+                trace.record(&Row::from_flat(tk, n, &values, &[]));
+            }
+            let ((z0, z1), zt, zu, after) = trace.zoom();
+            let mut want = Vec::new();
+            for k in 0..samples {
+                if t[k] + 1e-12 >= z0 && t[k] <= z1 + 1e-12 {
+                    let next = t.get(k + 1).copied().unwrap_or(t[k]).min(z1);
+                    want.push((t[k], -u[k]));
+                    want.push((next, -u[k]));
+                }
+            }
+            let got = super::zoom_steps(zt, zu.iter().skip(1).step_by(n).copied(), after, z1);
+            assert!(
+                samples < 1000 || want.len() == 100,
+                "{samples}: {}",
+                want.len()
+            );
+            assert_eq!(got, want, "{samples} samples");
+        }
     }
 
     #[test]

@@ -269,3 +269,71 @@ fn scenario_keys_prints_each_kind_with_units_and_defaults() {
     let o = run(&["scenario", "keys", "nosuch"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// `[safety]` and `[daq]` are in the key table like every other section: `scenario keys`
+/// prints their keys with units and defaults, and a mistake in them is reported with the
+/// rest of the file's, with its line and a suggestion.
+#[test]
+fn the_safety_and_daq_sections_are_listed_and_checked_with_the_rest() {
+    for (section, needles) in [
+        (
+            "safety",
+            &[
+                "position_min_deg",
+                "a number, or a list with one number per joint [deg]; default: none",
+                "safe_command",
+                "default: \"zero\"",
+            ][..],
+        ),
+        ("safety.sensor", &["jump_max_deg", "stuck_periods"][..]),
+        ("daq", &["device", "a string; required"][..]),
+        (
+            "daq.input",
+            &[
+                "volts_per_deg",
+                "[V/deg]",
+                "aref",
+                "one of \"ground\", \"common\", \"diff\", \"other\"",
+            ][..],
+        ),
+        (
+            "daq.output",
+            &["volts_per_command", "[V per command unit]"][..],
+        ),
+    ] {
+        let o = run(&["scenario", "keys", section]);
+        assert!(o.status.success(), "{section}");
+        let text = stdout(&o);
+        assert!(
+            text.starts_with(&format!("[{section}]")),
+            "{section}:\n{text}"
+        );
+        for needle in needles {
+            assert!(text.contains(needle), "{section}: {needle}\n{text}");
+        }
+    }
+    let text = paper_with(&[("bits = 16 ", "bitz = 16 ")])
+        + "\n[safety]\nvelocity_max_deg = 300.0\nsafe_command = \"stop\"\n";
+    let err = stderr(&check(&text));
+    for (key, words, line) in [
+        ("rig.all.dac.bitz", "did you mean `bits`", "bitz"),
+        (
+            "safety.velocity_max_deg",
+            "did you mean `velocity_max_deg_s`",
+            "velocity_max_deg",
+        ),
+        (
+            "safety.safe_command",
+            "expected one of \"zero\", \"hold\", found string \"stop\"",
+            "safe_command",
+        ),
+    ] {
+        let l = err
+            .lines()
+            .find(|l| l.contains(&format!("{key}: ")))
+            .unwrap_or_else(|| panic!("{key} is not reported:\n{err}"));
+        assert!(l.contains(words), "{key}: {l}");
+        let line = line_of(&text, line);
+        assert!(l.contains(&format!("(line {line}, column")), "{key}: {l}");
+    }
+}

@@ -126,6 +126,37 @@ fn plain_tables_list_every_accepted_key() {
         listed(&keys::ROOT, None),
         None,
     );
+    use fuzzytrack::scenario::{daq, safety};
+    same(
+        "safety",
+        accepted::<safety::SafetySection>(""),
+        listed(&safety::KEYS, None),
+        None,
+    );
+    same(
+        "safety.sensor",
+        accepted::<safety::SensorSafetySection>(""),
+        listed(&safety::SENSOR_KEYS, None),
+        None,
+    );
+    same(
+        "daq",
+        accepted::<daq::DaqSection>(""),
+        listed(&daq::KEYS, None),
+        None,
+    );
+    same(
+        "daq.input",
+        accepted::<daq::InputSection>(""),
+        listed(&daq::INPUT_KEYS, None),
+        None,
+    );
+    same(
+        "daq.output",
+        accepted::<daq::OutputSection>(""),
+        listed(&daq::OUTPUT_KEYS, None),
+        None,
+    );
 }
 
 #[test]

@@ -72,15 +72,15 @@ fn mistakes_are_named_by_their_key() {
     for (section, expected) in [
         (
             "[safety]\nposition_max = 90.0",
-            "mine.toml: safety.position_max: unknown field `position_max`",
+            "mine.toml: safety.position_max: unknown key (did you mean `position_max_deg`?)",
         ),
         (
             "[safety]\nsafe_command = \"brake\"",
-            "safety.safe_command = \"brake\": must be \"zero\" or \"hold\"",
+            "safety.safe_command: expected one of \"zero\", \"hold\", found string \"brake\"",
         ),
         (
             "[safety]\ncommand_violation = \"warn\"",
-            "safety.command_violation = \"warn\": must be \"clamp\" or \"trip\"",
+            "safety.command_violation: expected one of \"clamp\", \"trip\", found string \"warn\"",
         ),
         (
             "[safety]\nposition_min_deg = 10.0\nposition_max_deg = [90.0, 5.0]",
@@ -108,7 +108,7 @@ fn mistakes_are_named_by_their_key() {
         ),
         (
             "[safety.sensor]\njump_max = 1.0",
-            "safety.sensor.jump_max: unknown field `jump_max`",
+            "safety.sensor.jump_max: unknown key (did you mean `jump_max_deg`?)",
         ),
     ] {
         let e = with_safety(section).unwrap_err();

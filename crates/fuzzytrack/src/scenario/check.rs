@@ -81,7 +81,8 @@ fn numbers(v: &Value) -> Option<usize> {
         .map(Vec::len)
 }
 
-/// The closest of `names` to `word`, if it is close (a likely typo).
+/// The closest of `names` to `word`, if it is close (a likely typo), or the only name that is
+/// `word` with a suffix (`jump_max` for `jump_max_deg`: the unit left out).
 fn suggest<'a>(word: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     fn distance(a: &str, b: &str) -> usize {
         let b: Vec<char> = b.chars().collect();
@@ -96,6 +97,18 @@ fn suggest<'a>(word: &str, names: impl IntoIterator<Item = &'a str>) -> Option<&
             }
         }
         row[b.len()]
+    }
+    let names: Vec<&'a str> = names.into_iter().collect();
+    let longer: Vec<&'a str> = names
+        .iter()
+        .copied()
+        .filter(|n| {
+            n.strip_prefix(word)
+                .is_some_and(|rest| rest.starts_with('_'))
+        })
+        .collect();
+    if let [only] = longer[..] {
+        return Some(only);
     }
     names
         .into_iter()
@@ -235,7 +248,12 @@ pub fn table(t: &Table, sec: &Section, prefix: &str, out: &mut Vec<Problem>) {
                     .map_or_else(String::new, |s| format!(" (did you mean `{s}`?)"));
                 // The table by its last name: the merged path of a per-joint table is not
                 // the one the user wrote.
-                let last = prefix.rsplit('.').next().unwrap_or(prefix);
+                // A table the user writes where it is checked goes by its whole path.
+                let last = if prefix == sec.path {
+                    prefix
+                } else {
+                    prefix.rsplit('.').next().unwrap_or(prefix)
+                };
                 let last = last.split('[').next().unwrap_or(last);
                 let what = match (kind, prefix.is_empty()) {
                     (Some(k), _) => format!("[{last}] with {} = \"{k}\"", tag.unwrap_or("")),

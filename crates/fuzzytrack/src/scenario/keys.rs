@@ -122,7 +122,7 @@ impl Section {
     }
 }
 
-const fn req(name: &'static str, ty: Ty, unit: &'static str, doc: &'static str) -> Key {
+pub(super) const fn req(name: &'static str, ty: Ty, unit: &'static str, doc: &'static str) -> Key {
     Key {
         name,
         ty,
@@ -132,7 +132,7 @@ const fn req(name: &'static str, ty: Ty, unit: &'static str, doc: &'static str) 
     }
 }
 
-const fn opt(
+pub(super) const fn opt(
     name: &'static str,
     ty: Ty,
     unit: &'static str,
@@ -169,6 +169,11 @@ pub const SECTIONS: &[&Section] = &[
     &INITIAL,
     &METRICS,
     &CONTROLLER,
+    &super::safety::KEYS,
+    &super::safety::SENSOR_KEYS,
+    &super::daq::KEYS,
+    &super::daq::INPUT_KEYS,
+    &super::daq::OUTPUT_KEYS,
 ];
 
 /// The section called `id`.
@@ -216,17 +221,17 @@ pub const ROOT: Section = Section {
         ),
         opt(
             "safety",
-            Ty::Any,
+            Ty::Table("safety"),
             "",
             "none (nothing checked)",
-            "the safety supervisor's limits (keys in scenario/safety.rs)",
+            "the safety supervisor's limits",
         ),
         opt(
             "daq",
-            Ty::Any,
+            Ty::Table("daq"),
             "",
             "none (no card)",
-            "how a DAQ card is wired to the arm, for `control --rig comedi` (keys in scenario/daq.rs)",
+            "how a DAQ card is wired to the arm, for `control --rig comedi`",
         ),
         opt(
             "tune",

@@ -68,6 +68,7 @@ fn cubic_meets_its_boundary_conditions() {
     let (s0, s1) = (c.sample(0.0 + 1e-300), c.sample(3.0 - 1e-12));
     assert!((s0.q - 0.3).abs() < TOL && (s0.qd - 0.5).abs() < TOL);
     assert!((s1.q + 1.2).abs() < 1e-11 && (s1.qd + 0.25).abs() < 1e-11);
+    assert_eq!(c.duration(), 3.0);
     let j = JointTrajectory::Cubic(c);
     fd_check(&j, 3.0);
     hold_check(&j, 3.0, -1.2);
@@ -86,6 +87,7 @@ fn quintic_meets_its_boundary_conditions() {
         qdd: -2.0,
     };
     let c = Quintic::new(start, end, 2.0).unwrap();
+    assert_eq!(c.duration(), 2.0);
     let (s0, s1) = (c.sample(1e-300), c.sample(2.0 - 1e-13));
     assert!((s0.q - start.q).abs() < TOL && (s0.qd - start.qd).abs() < TOL);
     assert!((s0.qdd - start.qdd).abs() < TOL);
@@ -132,6 +134,36 @@ fn lspb_blends_and_cruises() {
     assert!((f.velocity() + 2.0 / 3.0).abs() < TOL);
     assert!((f.sample(2.0).qd + 2.0 / 3.0).abs() < TOL);
     assert!((Lspb::new(0.0, 1.0, -0.15, 10.0).unwrap().velocity() - 0.15).abs() < TOL);
+}
+
+/// From 0.5 to 1.5 rad in 2 s with blends of a quarter of the time: `V = h / (T (1 - f))
+/// = 1 / 1.5 = 2/3` rad/s, `tb = 0.5` s, `a = V / tb = 4/3` rad/s², and by symmetry the
+/// midpoint 1.0 rad at t = 1 s. At rest at q0 up to the start; inside the move a switching
+/// time belongs to the segment that starts there: the cruise at `tb`, the braking at
+/// `T - tb`, the rest at `T`.
+#[test]
+fn lspb_away_from_zero_by_hand_and_its_segments_start_at_their_switching_times() {
+    let g = Lspb::with_blend_fraction(0.5, 1.5, 0.25, 2.0).unwrap();
+    let (v, tb, a) = (2.0 / 3.0, 0.5, 4.0 / 3.0);
+    assert!((g.velocity() - v).abs() < TOL && (g.blend_time() - tb).abs() < TOL);
+    let mid = g.sample(1.0);
+    assert!((mid.q - 1.0).abs() < TOL && (mid.qd - v).abs() < TOL && mid.qdd == 0.0);
+    for t in [0.0, -1.0] {
+        let s = g.sample(t);
+        assert!(s.q == 0.5 && s.qd == 0.0 && s.qdd == 0.0, "t = {t}: {s:?}");
+    }
+    let cruise = g.sample(g.blend_time());
+    assert!(
+        (cruise.qd - v).abs() < TOL && cruise.qdd == 0.0,
+        "{cruise:?}"
+    );
+    let braking = g.sample(2.0 - g.blend_time());
+    assert!(
+        (braking.qd - v).abs() < TOL && (braking.qdd + a).abs() < TOL,
+        "{braking:?}"
+    );
+    let end = g.sample(2.0);
+    assert!(end.q == 1.5 && end.qd == 0.0 && end.qdd == 0.0, "{end:?}");
 }
 
 #[test]

@@ -152,6 +152,50 @@ fn rules_broken_in_one_section_and_one_joint_are_all_reported() {
     assert!(err.contains("4 problems"), "{err}");
 }
 
+/// The README's two examples of `scenario check` are its output, word for word, for the
+/// edits the README describes.
+#[test]
+fn the_readmes_examples_are_what_scenario_check_prints() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md")).unwrap();
+    let blocks: Vec<&str> = readme
+        .split("```\n")
+        .filter(|b| b.starts_with("error: mine.toml: "))
+        .collect();
+    assert_eq!(
+        blocks.len(),
+        2,
+        "the README's two `scenario check` examples"
+    );
+    for (edits, block) in [
+        (
+            &[
+                ("bits = 16 ", "bitz = 16 "),
+                ("resistance = 293.354391", "resistance = \"high\""),
+                ("a_u = [5.0, 5.0]", "a_u = [5.0, nan]"),
+            ][..],
+            blocks[0],
+        ),
+        (
+            &[
+                ("duration = 10.0 ", "duration = -1.0 "),
+                ("static = 0.12 ", "static = 0.05 "),
+            ][..],
+            blocks[1],
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("mine.toml"), paper_with(edits)).unwrap();
+        let o = bin()
+            .args(["scenario", "check", "mine.toml"])
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert_eq!(stderr(&o), block, "README.md's example for {edits:?}");
+    }
+}
+
 #[test]
 fn no_rust_type_names_reach_the_user() {
     for edit in [

@@ -626,6 +626,12 @@ fn the_paper_joint_measures_through_pot_and_adc() {
     close(enc.measure(1.5 * d, 0.7), d, 1e-18);
     close(enc.measure(-0.1 * d, 0.0), -d, 1e-18);
     assert!(!enc.is_noisy());
+    // Its raw reading is the count, and the count's angle is c d: 1 and -1 counts here,
+    // 1024 counts a quarter turn.
+    assert_eq!(enc.measure_with_counts(1.5 * d, 0.0).1, 1.0);
+    assert_eq!(enc.measure_with_counts(-0.1 * d, 0.0).1, -1.0);
+    close(enc.angle_of_counts(-1.0).unwrap(), -d, 1e-18);
+    close(enc.angle_of_counts(1024.0).unwrap(), PI / 2.0, 1e-15);
     let exact = JointRigParams {
         sensor: PositionSensor::Exact,
         ..j

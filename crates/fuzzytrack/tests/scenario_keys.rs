@@ -201,3 +201,69 @@ fn every_section_a_key_points_to_exists() {
         }
     }
 }
+
+/// The keys a hand-written parser accepts, read from its error on an unknown key
+/// (`... (expected one of: a, b)`, `... (known: a or b, c)`).
+fn accepted_by_hand(err: &str) -> Vec<String> {
+    let list = err
+        .split("expected one of: ")
+        .nth(1)
+        .or_else(|| err.split("known: ").nth(1))
+        .unwrap_or_else(|| panic!("no key list in: {err}"));
+    let list = list.split(')').next().unwrap();
+    let mut v: Vec<String> = list
+        .replace(" or ", ",")
+        .split(',')
+        .map(|f| f.trim().to_owned())
+        .filter(|f| !f.is_empty())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn study_and_tune_list_every_accepted_key() {
+    use fuzzytrack::scenario::study_tune as st;
+    use fuzzytrack::study::StudySpec;
+    use fuzzytrack::tune::spec::TuneSection;
+    let table = |text: &str| -> toml::Table { toml::from_str(text).unwrap() };
+    let study = |text: &str| {
+        StudySpec::parse(&table(text))
+            .expect_err("an unknown key is refused")
+            .to_string()
+    };
+    same(
+        "study",
+        accepted_by_hand(&study("zzz_not_a_key = 1")),
+        listed(&st::STUDY_KEYS, None),
+        None,
+    );
+    for kind in st::STUDY_PARAM_KEYS.kinds() {
+        let err = study(&format!(
+            "seed = 1\n[[param]]\nkey = \"sim.dt\"\ndist = \"{kind}\"\nzzz_not_a_key = 1"
+        ));
+        same(
+            &format!("study.param with dist = \"{kind}\""),
+            accepted_by_hand(&err),
+            listed(&st::STUDY_PARAM_KEYS, Some(kind)),
+            Some("dist"),
+        );
+    }
+    let tune = |text: &str| {
+        TuneSection::parse(Some(&table(text)))
+            .expect_err("an unknown key is refused")
+            .to_string()
+    };
+    same(
+        "tune",
+        accepted_by_hand(&tune("zzz_not_a_key = 1")),
+        listed(&st::TUNE_KEYS, None),
+        None,
+    );
+    same(
+        "tune.param",
+        accepted_by_hand(&tune("[[param]]\nzzz_not_a_key = 1")),
+        listed(&st::TUNE_PARAM_KEYS, None),
+        None,
+    );
+}

@@ -151,6 +151,9 @@ fn value(path: &str, k: &Key, v: &Value, out: &mut Vec<Problem>) {
         Ty::PerJoint if !(is_number(v) || numbers(v).is_some()) => wrong(out),
         Ty::List(n) if numbers(v) != Some(n) => wrong(out),
         Ty::Numbers if numbers(v).is_none_or(|n| n == 0) => wrong(out),
+        Ty::Strings if !v.as_array().is_some_and(|a| a.iter().all(Value::is_str)) => {
+            wrong(out);
+        }
         Ty::Limit if !(is_number(v) || v.as_str() == Some("none")) => wrong(out),
         Ty::Matrix => {
             let rows = v

@@ -33,7 +33,9 @@ pub enum Ty {
     Table(&'static str),
     /// `"robot"` (a copy of `[robot]`) or a robot table.
     Model,
-    /// Read elsewhere (the `[study]` section, `fuzzytrack::study`).
+    /// A list of strings.
+    Strings,
+    /// Anything: read and checked by its own parser (a `[[study.param]]` list, say).
     Any,
 }
 
@@ -56,13 +58,14 @@ impl Ty {
             Self::PerJoint => "a number, or a list with one number per joint".into(),
             Self::List(n) => format!("a list of {n} numbers"),
             Self::Numbers => "a list of numbers".into(),
+            Self::Strings => "a list of strings".into(),
             Self::Limit => "a positive number or \"none\"".into(),
             Self::Matrix => {
                 "a number (times the identity), a list (the diagonal) or a list of rows".into()
             }
             Self::Table(_) => "a table".into(),
             Self::Model => "\"robot\" (a copy of [robot]) or a robot table like [robot]".into(),
-            Self::Any => "a table (see its own documentation)".into(),
+            Self::Any => "see its meaning".into(),
         }
     }
 }
@@ -174,6 +177,10 @@ pub const SECTIONS: &[&Section] = &[
     &super::daq::KEYS,
     &super::daq::INPUT_KEYS,
     &super::daq::OUTPUT_KEYS,
+    &super::study_tune::STUDY_KEYS,
+    &super::study_tune::STUDY_PARAM_KEYS,
+    &super::study_tune::TUNE_KEYS,
+    &super::study_tune::TUNE_PARAM_KEYS,
 ];
 
 /// The section called `id`.
@@ -214,10 +221,10 @@ pub const ROOT: Section = Section {
         ),
         opt(
             "study",
-            Ty::Any,
+            Ty::Table("study"),
             "",
             "none",
-            "a robustness study (`fuzzytrack sweep`; see the README)",
+            "a robustness study (`fuzzytrack sweep`)",
         ),
         opt(
             "safety",
@@ -235,10 +242,10 @@ pub const ROOT: Section = Section {
         ),
         opt(
             "tune",
-            Ty::Any,
+            Ty::Table("tune"),
             "",
             "none",
-            "gain-tuning settings (`fuzzytrack tune`; see the README)",
+            "gain-tuning settings (`fuzzytrack tune`)",
         ),
     ],
     tag: None,

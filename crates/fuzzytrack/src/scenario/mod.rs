@@ -39,6 +39,7 @@ mod named;
 pub mod report;
 pub mod safety;
 pub mod schema;
+pub mod study_tune;
 pub mod warnings;
 
 pub use build::{ControllerSpec, NamedController};

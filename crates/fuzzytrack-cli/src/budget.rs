@@ -129,23 +129,42 @@ pub fn physical_memory() -> Option<(u64, &'static str)> {
     best
 }
 
+/// A size limit the user gave: the command-line `flag` (named `flag_name`), else the
+/// environment variable `env` when it is set and not blank, with where it came from; `None`
+/// when neither is given. `example` is the size the error message suggests.
+///
+/// # Errors
+/// Bad input when the given text is not a size.
+fn given_size(
+    flag: Option<&str>,
+    flag_name: &str,
+    env: &str,
+    example: &str,
+) -> Result<Option<(u64, String)>, CliError> {
+    let parse = |text: &str, what: &str| {
+        parse_size(text).ok_or_else(|| {
+            CliError::BadInput(anyhow!(
+                "{what} {text:?}: not a size (give bytes, or a number with K, M, G or T, e.g. {example})"
+            ))
+        })
+    };
+    if let Some(f) = flag {
+        return Ok(Some((parse(f, flag_name)?, format!("set by {flag_name}"))));
+    }
+    match std::env::var(env).ok().filter(|v| !v.trim().is_empty()) {
+        Some(v) => Ok(Some((parse(&v, env)?, format!("set by {env}")))),
+        None => Ok(None),
+    }
+}
+
 /// The limit in force: `flag` (`--max-memory`), else [`ENV`], else half the memory.
 ///
 /// # Errors
 /// Bad input when the flag or the variable is not a size.
 pub fn limit(flag: Option<&str>) -> Result<Limit, CliError> {
     let physical = physical_memory();
-    let parse = |text: &str, what: &str| {
-        parse_size(text).ok_or_else(|| {
-            CliError::BadInput(anyhow!(
-                "{what} {text:?}: not a size (give bytes, or a number with K, M, G or T, e.g. 8G)"
-            ))
-        })
-    };
-    let (bytes, from) = if let Some(f) = flag {
-        (parse(f, "--max-memory")?, "set by --max-memory".to_owned())
-    } else if let Some(v) = std::env::var(ENV).ok().filter(|v| !v.trim().is_empty()) {
-        (parse(&v, ENV)?, format!("set by {ENV}"))
+    let (bytes, from) = if let Some(given) = given_size(flag, "--max-memory", ENV, "8G")? {
+        given
     } else if let Some((m, what)) = physical {
         (
             m / 2,
@@ -442,20 +461,8 @@ pub fn free_space(path: &Path) -> Option<u64> {
 /// Bad input when the flag or the variable is not a size.
 pub fn disk_limit(flag: Option<&str>, dest: &Path) -> Result<DiskLimit, CliError> {
     let free = free_space(dest);
-    let parse = |text: &str, what: &str| {
-        parse_size(text).ok_or_else(|| {
-            CliError::BadInput(anyhow!(
-                "{what} {text:?}: not a size (give bytes, or a number with K, M, G or T, e.g. 20G)"
-            ))
-        })
-    };
-    let (bytes, from) = if let Some(f) = flag {
-        (parse(f, "--max-disk")?, "set by --max-disk".to_owned())
-    } else if let Some(v) = std::env::var(DISK_ENV)
-        .ok()
-        .filter(|v| !v.trim().is_empty())
-    {
-        (parse(&v, DISK_ENV)?, format!("set by {DISK_ENV}"))
+    let (bytes, from) = if let Some(given) = given_size(flag, "--max-disk", DISK_ENV, "20G")? {
+        given
     } else if let Some(f) = free {
         (
             f / 20 * 19,

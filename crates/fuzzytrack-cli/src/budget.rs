@@ -263,6 +263,30 @@ fn sim_ways(scenario: &Scenario, bytes_per_sample: f64, limit: u64, ways: &mut W
 }
 
 /// The higher limit that fits `need`, if the machine has the memory for it.
+/// The ways out that need less of the limited resource, whatever it is: one controller at a
+/// time (when `need[i]`, controller `i`'s share, of the largest fits under `limit`), and no
+/// files at all.
+fn smaller_ways(
+    controllers: &[&NamedController],
+    need: &[u64],
+    limit: u64,
+    one_at_a_time: &dyn Fn(&str) -> String,
+    ways: &mut WaysOut,
+) {
+    let largest = need.iter().enumerate().max_by_key(|(_, b)| **b);
+    if let Some((i, _)) = largest.filter(|&(_, &one)| controllers.len() > 1 && one <= limit) {
+        ways.0.push(format!(
+            "one controller at a time, e.g. {}",
+            one_at_a_time(&controllers[i].name)
+        ));
+    }
+    ways.0.push(
+        "no time series or figures: --no-files (only the measures are kept, computed as \
+         each run goes)"
+            .to_owned(),
+    );
+}
+
 fn higher_limit(need: u64, limit: &Limit, ways: &mut WaysOut) {
     if limit
         .physical
@@ -342,24 +366,13 @@ pub fn check_runs(
             limit.bytes,
             &mut ways,
         );
-        if controllers.len() > 1 {
-            let (i, one) = logs
-                .iter()
-                .enumerate()
-                .max_by_key(|(_, b)| **b)
-                .map(|(i, b)| (i, 2 * b))
-                .unwrap_or((0, 0));
-            if one <= limit.bytes {
-                ways.0.push(format!(
-                    "one controller at a time, e.g. {}",
-                    one_at_a_time(&controllers[i].name)
-                ));
-            }
-        }
-        ways.0.push(
-            "no time series or figures: --no-files (only the measures are kept, computed as \
-             each run goes)"
-                .to_owned(),
+        let in_flight: Vec<u64> = logs.iter().map(|b| 2 * b).collect();
+        smaller_ways(
+            controllers,
+            &in_flight,
+            limit.bytes,
+            one_at_a_time,
+            &mut ways,
         );
         higher_limit(need, &limit, &mut ways);
         let what = format!(
@@ -517,22 +530,7 @@ pub fn check_streamed(
             disk.bytes,
             &mut ways,
         );
-        let (largest, one) = sizes
-            .iter()
-            .enumerate()
-            .max_by_key(|(_, b)| **b)
-            .map_or((0, 0), |(i, b)| (i, *b));
-        if controllers.len() > 1 && one <= disk.bytes {
-            ways.0.push(format!(
-                "one controller at a time, e.g. {}",
-                one_at_a_time(&controllers[largest].name)
-            ));
-        }
-        ways.0.push(
-            "no time series or figures: --no-files (only the measures are kept, computed as \
-             each run goes)"
-                .to_owned(),
-        );
+        smaller_ways(controllers, &sizes, disk.bytes, one_at_a_time, &mut ways);
         if disk.free.is_some_and(|f| need < f / 20 * 19) {
             let mib = need.div_ceil(1 << 20) + 1;
             let text = if mib >= 10 * 1024 {
@@ -551,7 +549,7 @@ pub fn check_streamed(
             human(need),
             controllers.len(),
             if controllers.len() == 1 { "" } else { "s" },
-            human(one),
+            human(sizes.iter().copied().max().unwrap_or(0)),
             human(disk.bytes),
             disk.from
         );

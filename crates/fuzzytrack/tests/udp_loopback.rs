@@ -269,13 +269,7 @@ fn a_silent_plant_ends_a_real_time_run_within_the_link_timeout() {
         ..serve_config(&s, false, None)
     };
     let (addr, _plant) = serve(&s, cfg);
-    let proxy = Proxy::start(addr, LIMIT, |dir, i, _| {
-        if dir == Dir::ToController && i >= 300 {
-            Act::Drop
-        } else {
-            Act::Pass
-        }
-    });
+    let proxy = Proxy::start(addr, LIMIT, plant_silent_after(300));
     let cfg = client_config(&s, proxy.addr, None);
     let limit = cfg.link_timeout_periods;
     let started = Instant::now();
@@ -311,13 +305,7 @@ fn a_silent_lockstep_plant_ends_the_run_after_the_lockstep_timeout_counting_rese
     // the wait and the resends, not a count of periods that never were.
     let s = paper(4.0);
     let (addr, _plant) = serve(&s, serve_config(&s, true, None));
-    let proxy = Proxy::start(addr, LIMIT, |dir, i, _| {
-        if dir == Dir::ToController && i >= 300 {
-            Act::Drop
-        } else {
-            Act::Pass
-        }
-    });
+    let proxy = Proxy::start(addr, LIMIT, plant_silent_after(300));
     let cfg = client_config(&s, proxy.addr, None);
     let (timeout, retry) = (cfg.lockstep_timeout, cfg.lockstep_retry);
     let started = Instant::now();
@@ -483,4 +471,16 @@ fn states_report_holding_and_the_success_rate_when_commands_are_lost() {
     let served = plant.join().unwrap();
     assert!(served.sessions[0].held > 50);
     assert_eq!(served.sessions[0].fault, 0);
+}
+
+/// A proxy rule for a plant whose states stop after the first `states` (its process died):
+/// every later state is dropped, every command passes.
+fn plant_silent_after(states: u64) -> impl FnMut(Dir, u64, &[u8]) -> Act + Send + 'static {
+    move |dir, i, _| {
+        if dir == Dir::ToController && i >= states {
+            Act::Drop
+        } else {
+            Act::Pass
+        }
+    }
 }

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates docs/results/robustness/: the robustness study of scenarios/robustness.toml
 # (Latin hypercube over every uncertainty at once) and a one-at-a-time grid over the same
-# parameters for sensitivity curves. The raw rows (results.csv, several MB) stay in
-# results/robustness*/; the summaries, manifests and figures are copied into docs/.
+# parameters for sensitivity curves. The summaries, manifests and figures are copied into docs/,
+# and the Latin hypercube's rows (results.csv, 5 MB), which tests/study_of_record.rs checks
+# against its summary and against trials run again; the grid's rows stay in results/.
 #
 #   scripts/make-robustness.sh            (JOBS=J to set the threads)
 set -euo pipefail
@@ -81,5 +82,6 @@ for s in robustness robustness-grid; do
     mkdir -p "$dest"
     cp -r results/$s/summary.md results/$s/summary.json results/$s/manifest.toml results/$s/figures "$dest/"
 done
+cp results/robustness/results.csv "$OUT/lhs/"
 cp "$GRID" "$OUT/grid/scenario.toml"
 echo "written: $OUT"

@@ -100,8 +100,8 @@ fn every_problem_of_a_file_is_reported_at_once_with_its_line() {
     ]);
     let err = stderr(&check(&text));
     for key in [
-        "rig.all.friction.static = 0.05:",
-        "metrics.window_start = -2:",
+        "rig.all.friction.static = 0.05 [N m]:",
+        "metrics.window_start = -2 [s]:",
         "controller[0].kp = 3 values:",
         "rig.joint[1].gear.ratio = -3:",
     ] {
@@ -128,17 +128,17 @@ fn rules_broken_in_one_section_and_one_joint_are_all_reported() {
     assert_eq!(o.status.code(), Some(2));
     let err = stderr(&o);
     for (key, line) in [
-        ("sim.duration = -1: must be positive", "duration = -1.0"),
+        ("sim.duration = -1 [s]: must be positive", "duration = -1.0"),
         (
-            "sim.runaway_velocity = -5: must be positive",
+            "sim.runaway_velocity = -5 [rad/s]: must be positive",
             "runaway_velocity",
         ),
         (
-            "rig.all.motor.resistance = -2: must be positive",
+            "rig.all.motor.resistance = -2 [ohm]: must be positive",
             "resistance",
         ),
         (
-            "rig.all.friction.coulomb = -1: must not be negative",
+            "rig.all.friction.coulomb = -1 [N m]: must not be negative",
             "coulomb",
         ),
     ] {
@@ -150,6 +150,114 @@ fn rules_broken_in_one_section_and_one_joint_are_all_reported() {
         assert!(l.contains(&format!("(line {line}, column")), "{key}: {l}");
     }
     assert!(err.contains("4 problems"), "{err}");
+}
+
+/// Every rule broken in one stage (three in the motor, two in the friction, two in the
+/// sensor) comes out together with the other stages', the other joint's and the other
+/// sections' (`[sim]`, `[initial]`, `[metrics]`), in one report: each with the key as
+/// written, the value with its unit, the rule and the line. Before, a stage stopped at its
+/// first broken rule, and a DAC resolution out of range hid every other stage.
+#[test]
+fn every_rule_of_every_stage_and_section_is_reported_at_once() {
+    let text = paper_with(&[
+        (
+            "duration = 10.0             # [s] [paper]",
+            "duration = -1.0 #",
+        ),
+        ("bits = 16 ", "bits = 40 "),
+        ("resistance = 293.354391", "resistance = -2.0"),
+        ("inductance = 0.0 ", "inductance = -1.0 "),
+        ("torque_constant = 0.0763944", "torque_constant = 0.0"),
+        ("ratio = 1200.0", "ratio = -3.0"),
+        ("viscous = 0.02 ", "viscous = -1.0 "),
+        ("static = 0.12 ", "static = 0.05 "),
+        ("span_deg = 300.0", "span_deg = -300.0"),
+        ("noise_rms_volts = 3.0e-4", "noise_rms_volts = -1.0"),
+        (
+            "sensor = { offset_volts = -0.0045 }",
+            "sensor = { offset_volts = 20.0 }",
+        ),
+        ("q_deg = [10.0, -10.0]", "q_deg = [10.0, -10.0, 0.0]"),
+        ("qd_deg_s = [0.0, 0.0]", "qd_deg_s = [0.0]"),
+        ("window_start = 2.0", "window_start = -2.0"),
+        ("settling_fraction = 0.05", "settling_fraction = 2.0"),
+    ]);
+    let o = check(&text);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    let expected = [
+        ("sim.duration = -1 [s]: must be positive", "duration = -1.0"),
+        (
+            "rig.all.dac.bits = 40: must lie between 0 (ideal) and 32",
+            "bits = 40",
+        ),
+        (
+            "rig.all.motor.resistance = -2 [ohm]: must be positive",
+            "resistance",
+        ),
+        (
+            "rig.all.motor.inductance = -1 [H]: must not be negative",
+            "inductance",
+        ),
+        (
+            "rig.all.motor.torque_constant = 0 [N m/A]: must be positive",
+            "torque_constant",
+        ),
+        ("rig.all.gear.ratio = -3: must be positive", "ratio"),
+        (
+            "rig.all.friction.viscous = -1 [N m s/rad]: must not be negative",
+            "viscous",
+        ),
+        (
+            "rig.all.friction.static = 0.05 [N m]: static friction must be at least the \
+             Coulomb friction (0.1)",
+            "static",
+        ),
+        (
+            "rig.all.sensor.span_deg = -300 [deg]: must be positive",
+            "span_deg",
+        ),
+        (
+            "rig.all.sensor.noise_rms_volts = -1 [V]: must not be negative",
+            "noise_rms_volts",
+        ),
+        (
+            "rig.joint[1].sensor.offset_volts = 20 [V]: must be smaller than the range (10 V)",
+            "sensor = { offset_volts = 20.0 }",
+        ),
+        (
+            "initial.q_deg = 3 values: must have one value per joint (2)",
+            "q_deg",
+        ),
+        (
+            "initial.qd_deg_s = 1 value: must have one value per joint (2)",
+            "qd_deg_s",
+        ),
+        (
+            "metrics.window_start = -2 [s]: must not be negative",
+            "window_start",
+        ),
+        (
+            "metrics.settling_fraction = 2: must lie between 0 and 1",
+            "settling_fraction",
+        ),
+    ];
+    for (problem, line) in expected {
+        let l = err
+            .lines()
+            .find(|l| l.contains(problem))
+            .unwrap_or_else(|| panic!("{problem} is not reported:\n{err}"));
+        let line = line_of(&text, line);
+        assert!(
+            l.contains(&format!("(line {line}, column")),
+            "{problem}: {l}"
+        );
+    }
+    assert!(
+        err.contains(&format!("{} problems:", expected.len())),
+        "exactly these problems, each once:\n{err}"
+    );
+    assert!(!err.contains("f64") && !err.contains("struct"), "{err}");
 }
 
 /// The README's two examples of `scenario check` are its output, word for word, for the

@@ -46,6 +46,34 @@ impl ParamError {
     }
 }
 
+/// Every rule a set of parameters breaks, in the order checked: a validation that reports
+/// all of its problems at once instead of stopping at the first (`validate` is then the first
+/// of them).
+#[derive(Debug, Default)]
+pub(crate) struct Broken(Vec<ParamError>);
+
+impl Broken {
+    /// The value of `r`, or `None` with its error kept.
+    pub fn check<T>(&mut self, r: Result<T, ParamError>) -> Option<T> {
+        r.map_err(|e| self.0.push(e)).ok()
+    }
+
+    /// Keeps `e`.
+    pub fn push(&mut self, e: ParamError) {
+        self.0.push(e);
+    }
+
+    /// Every rule broken, in order.
+    pub fn into_vec(self) -> Vec<ParamError> {
+        self.0
+    }
+}
+
+/// The first of `problems`, as a validation's result.
+pub(crate) fn first(problems: Vec<ParamError>) -> Result<(), ParamError> {
+    problems.into_iter().next().map_or(Ok(()), Err)
+}
+
 /// Checks applied to physical parameters when they are built; each returns a [`ParamError`]
 /// naming `key`.
 pub(crate) mod check {
@@ -96,7 +124,7 @@ pub(crate) mod check {
         } else {
             Err(ParamError::new(
                 key,
-                format!("{got} values"),
+                format!("{got} value{}", if got == 1 { "" } else { "s" }),
                 format!("must have one value per joint ({want})"),
             ))
         }

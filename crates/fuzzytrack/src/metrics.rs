@@ -69,24 +69,37 @@ impl MetricsConfig {
     /// Validates the settings.
     ///
     /// # Errors
-    /// A [`crate::ParamError`] naming the setting.
+    /// A [`crate::ParamError`] naming the setting: the first of [`MetricsConfig::problems`].
     pub fn validate(&self) -> Result<(), crate::ParamError> {
+        crate::error::first(self.problems())
+    }
+
+    /// Every rule the settings break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<crate::ParamError> {
         use crate::error::check;
-        check::non_negative("window_start", self.window_start)?;
-        if let Some(end) = self.window_end {
-            check::finite("window_end", end)?;
-            if end <= self.window_start {
-                return Err(crate::ParamError::new(
-                    "window_end",
-                    end,
-                    format!("must be after window_start ({})", self.window_start),
-                ));
-            }
+        let mut out = crate::error::Broken::default();
+        let start = out.check(check::non_negative("window_start", self.window_start));
+        if let Some(end) = self.window_end
+            && let Some(end) = out.check(check::finite("window_end", end))
+            && let Some(start) = start
+            && end <= start
+        {
+            out.push(crate::ParamError::new(
+                "window_end",
+                end,
+                format!("must be after window_start ({start})"),
+            ));
         }
-        check::in_range("settling_fraction", self.settling_fraction, 0.0, 1.0)?;
-        check::non_negative("settling_floor", self.settling_floor)?;
-        check::positive("settling_hold", self.settling_hold)?;
-        Ok(())
+        out.check(check::in_range(
+            "settling_fraction",
+            self.settling_fraction,
+            0.0,
+            1.0,
+        ));
+        out.check(check::non_negative("settling_floor", self.settling_floor));
+        out.check(check::positive("settling_hold", self.settling_hold));
+        out.into_vec()
     }
 }
 

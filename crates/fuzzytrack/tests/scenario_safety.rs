@@ -84,7 +84,7 @@ fn mistakes_are_named_by_their_key() {
         ),
         (
             "[safety]\nposition_min_deg = 10.0\nposition_max_deg = [90.0, 5.0]",
-            "safety.position_max_deg[1] = 5: must be above position_min_deg[1] = 10",
+            "safety.position_max_deg[1] = 5 [deg]: must be above position_min_deg[1] = 10",
         ),
         (
             "[safety]\nvelocity_max_deg_s = [100.0, 100.0, 100.0]",
@@ -92,7 +92,7 @@ fn mistakes_are_named_by_their_key() {
         ),
         (
             "[safety]\ncommand_max = -1.0",
-            "safety.command_max[0] = -1: must be positive",
+            "safety.command_max[0] = -1 [V or N m]: must be positive",
         ),
         (
             "[safety]\nwatchdog_periods = 0",
@@ -104,7 +104,7 @@ fn mistakes_are_named_by_their_key() {
         ),
         (
             "[safety.sensor]\nmin_deg = 150\nmax_deg = -150",
-            "safety.sensor.max_deg[0] = -150: must be above sensor.min_deg[0] = 150",
+            "safety.sensor.max_deg[0] = -150 [deg]: must be above sensor.min_deg[0] = 150",
         ),
         (
             "[safety.sensor]\njump_max = 1.0",

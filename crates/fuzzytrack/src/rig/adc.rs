@@ -15,7 +15,7 @@
 //! the 0.033 V/° potentiometer) and an absolute accuracy of 8.984 mV at that range: the
 //! scenario's offset and gain error place the simulated card inside that bound.
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// ADC parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,23 +45,32 @@ impl AdcParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming the parameter.
+    /// A [`ParamError`] naming the parameter: the first of [`AdcParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
         if self.bits > 32 {
-            return Err(ParamError::new("bits", self.bits, "must be at most 32"));
+            out.push(ParamError::new("bits", self.bits, "must be at most 32"));
         }
-        check::positive("range_volts", self.range)?;
-        check::finite("offset_volts", self.offset)?;
-        check::in_range("gain_error", self.gain_error, -0.5, 0.5)?;
-        check::non_negative("noise_rms_volts", self.noise_rms)?;
-        if self.offset.abs() >= self.range {
-            return Err(ParamError::new(
+        let range = out.check(check::positive("range_volts", self.range));
+        let offset = out.check(check::finite("offset_volts", self.offset));
+        out.check(check::in_range("gain_error", self.gain_error, -0.5, 0.5));
+        out.check(check::non_negative("noise_rms_volts", self.noise_rms));
+        if let (Some(range), Some(offset)) = (range, offset)
+            && offset.abs() >= range
+        {
+            out.push(ParamError::new(
                 "offset_volts",
-                self.offset,
-                format!("must be smaller than the range ({} V)", self.range),
+                offset,
+                format!("must be smaller than the range ({range} V)"),
             ));
         }
-        Ok(())
+        out.into_vec()
     }
 
     /// Quantisation step [V], 0 when ideal.

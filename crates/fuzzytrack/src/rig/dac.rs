@@ -8,7 +8,7 @@
 //! The paper's card (PCI-DAS6014) outputs ±10 V with 16 bits: `lsb = 0.305 mV`. The output is
 //! held for one control period (zero-order hold) by the simulation loop.
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// DAC parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,18 +39,26 @@ impl DacParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming `limit`, `bits` or `range`.
+    /// A [`ParamError`] naming `limit`, `bits` or `range`: the first of
+    /// [`DacParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
         if let Some(l) = self.limit {
-            check::positive("limit", l)?;
+            out.check(check::positive("limit", l));
         }
         if self.bits > 32 {
-            return Err(ParamError::new("bits", self.bits, "must be at most 32"));
+            out.push(ParamError::new("bits", self.bits, "must be at most 32"));
         }
         if self.bits > 0 {
-            check::positive("range", self.range)?;
+            out.check(check::positive("range", self.range));
         }
-        Ok(())
+        out.into_vec()
     }
 
     /// Quantisation step [command unit], 0 when ideal.

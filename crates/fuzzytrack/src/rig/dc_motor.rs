@@ -24,7 +24,7 @@
 //! R     = k V / T_st
 //! ```
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// DC motor parameters (motor side of the gear).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -45,14 +45,21 @@ impl DcMotorParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming the parameter.
+    /// A [`ParamError`] naming the parameter: the first of [`DcMotorParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("resistance", self.resistance)?;
-        check::non_negative("inductance", self.inductance)?;
-        check::positive("torque_constant", self.torque_constant)?;
-        check::positive("back_emf_constant", self.back_emf_constant)?;
-        check::non_negative("rotor_inertia", self.rotor_inertia)?;
-        Ok(())
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        out.check(check::positive("resistance", self.resistance));
+        out.check(check::non_negative("inductance", self.inductance));
+        out.check(check::positive("torque_constant", self.torque_constant));
+        out.check(check::positive("back_emf_constant", self.back_emf_constant));
+        out.check(check::non_negative("rotor_inertia", self.rotor_inertia));
+        out.into_vec()
     }
 
     /// Quasi-static current `(v - K_e w_m) / R` [A] at terminal voltage `v` [V] and rotor speed

@@ -9,7 +9,7 @@
 //! At the first sample there is no previous position: the estimate is 0 (the paper's arm
 //! starts at rest).
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// How joint velocity is estimated.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,13 +29,22 @@ impl VelocityEstimator {
     /// Validates the parameters against the control period `dt` [s].
     ///
     /// # Errors
-    /// A [`ParamError`] naming `cutoff_hz`.
+    /// A [`ParamError`] naming `cutoff_hz`: the first of [`VelocityEstimator::problems`].
     pub fn validate(&self, dt: f64) -> Result<(), ParamError> {
-        if let Self::Filtered { cutoff_hz } = *self {
-            check::positive("cutoff_hz", cutoff_hz)?;
+        first(self.problems(dt))
+    }
+
+    /// Every rule the parameters break against the control period `dt` [s] (empty when they
+    /// are valid).
+    #[must_use]
+    pub fn problems(&self, dt: f64) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        if let Self::Filtered { cutoff_hz } = *self
+            && out.check(check::positive("cutoff_hz", cutoff_hz)).is_some()
+        {
             let nyquist = 0.5 / dt;
             if cutoff_hz >= nyquist {
-                return Err(ParamError::new(
+                out.push(ParamError::new(
                     "cutoff_hz",
                     cutoff_hz,
                     format!(
@@ -44,7 +53,7 @@ impl VelocityEstimator {
                 ));
             }
         }
-        Ok(())
+        out.into_vec()
     }
 }
 

@@ -12,7 +12,7 @@
 //!   tools simulate: `tau = clamp(k_t u, -tau_max, +tau_max)` [N m] at the joint, no motor
 //!   dynamics.
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// Voltage-commanded H-bridge.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,12 +29,20 @@ impl HBridgeParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming `gain`, `supply_volts` or `dead_zone_volts`.
+    /// A [`ParamError`] naming `gain`, `supply_volts` or `dead_zone_volts`: the first of
+    /// [`HBridgeParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("gain", self.gain)?;
-        check::positive("supply_volts", self.supply)?;
-        check::non_negative("dead_zone_volts", self.dead_zone)?;
-        Ok(())
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        out.check(check::positive("gain", self.gain));
+        out.check(check::positive("supply_volts", self.supply));
+        out.check(check::non_negative("dead_zone_volts", self.dead_zone));
+        out.into_vec()
     }
 
     /// Motor terminal voltage [V] for the DAC output `u` [V].
@@ -59,13 +67,21 @@ impl TorqueDriveParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming `gain` or `limit`.
+    /// A [`ParamError`] naming `gain` or `limit`: the first of
+    /// [`TorqueDriveParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("gain", self.gain)?;
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        out.check(check::positive("gain", self.gain));
         if let Some(l) = self.limit {
-            check::positive("limit", l)?;
+            out.check(check::positive("limit", l));
         }
-        Ok(())
+        out.into_vec()
     }
 
     /// Joint torque [N m] for the DAC output `u`.

@@ -20,7 +20,7 @@
 //! The exponential and `tanh` are the crate's inlined kernels ([`crate::numeric::exp`],
 //! [`crate::numeric::tanh`]): this is the twin's hottest code.
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// How friction handles zero velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -62,28 +62,36 @@ impl FrictionParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming the parameter.
+    /// A [`ParamError`] naming the parameter: the first of [`FrictionParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::non_negative("viscous", self.viscous)?;
-        check::non_negative("coulomb", self.coulomb)?;
-        check::non_negative("static", self.stiction)?;
-        if self.stiction < self.coulomb {
-            return Err(ParamError::new(
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid). The rules between two
+    /// values are checked when both values are valid on their own.
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        out.check(check::non_negative("viscous", self.viscous));
+        let coulomb = out.check(check::non_negative("coulomb", self.coulomb));
+        let stiction = out.check(check::non_negative("static", self.stiction));
+        let (Some(coulomb), Some(stiction)) = (coulomb, stiction) else {
+            return out.into_vec();
+        };
+        if stiction < coulomb {
+            out.push(ParamError::new(
                 "static",
-                self.stiction,
-                format!(
-                    "static friction must be at least the Coulomb friction ({})",
-                    self.coulomb
-                ),
+                stiction,
+                format!("static friction must be at least the Coulomb friction ({coulomb})"),
             ));
         }
-        if self.stiction > self.coulomb {
-            check::positive("stribeck_velocity", self.stribeck_velocity)?;
+        if stiction > coulomb {
+            out.check(check::positive("stribeck_velocity", self.stribeck_velocity));
         }
-        if self.coulomb > 0.0 || self.stiction > 0.0 {
-            check::positive("zero_velocity", self.zero_velocity)?;
+        if coulomb > 0.0 || stiction > 0.0 {
+            out.check(check::positive("zero_velocity", self.zero_velocity));
         }
-        Ok(())
+        out.into_vec()
     }
 
     /// Whether this joint has any friction.

@@ -19,7 +19,7 @@
 //! J_reflected theta_dd = N tau_m - tau_c,      the joint receives tau_c
 //! ```
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// Gear parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,15 +38,22 @@ impl GearParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming the parameter.
+    /// A [`ParamError`] naming the parameter: the first of [`GearParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("ratio", self.ratio)?;
-        check::non_negative("backlash_deg", self.backlash)?;
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        out.check(check::positive("ratio", self.ratio));
+        out.check(check::non_negative("backlash_deg", self.backlash));
         if self.backlash > 0.0 {
-            check::positive("stiffness", self.stiffness)?;
-            check::non_negative("damping", self.damping)?;
+            out.check(check::positive("stiffness", self.stiffness));
+            out.check(check::non_negative("damping", self.damping));
         }
-        Ok(())
+        out.into_vec()
     }
 
     /// Reflected rotor inertia `N² J_m` [kg m²].

@@ -202,39 +202,40 @@ impl JointRigParams {
         self.problems(dt).into_iter().next().map_or(Ok(()), Err)
     }
 
-    /// The first rule each stage breaks against the control period `dt` [s] (empty when the
-    /// joint is valid), each key naming its stage, so that a scenario's author sees the
-    /// problems of every stage at once.
+    /// Every rule each stage breaks against the control period `dt` [s] (empty when the
+    /// joint is valid), each key naming its stage, so that a scenario's author sees every
+    /// problem of every stage at once.
     #[must_use]
     pub fn problems(&self, dt: f64) -> Vec<ParamError> {
         let mut out = Vec::new();
-        let mut stage = |r: Result<(), ParamError>, name: &str| {
-            if let Err(e) = r {
-                out.push(e.within(name));
-            }
+        let mut stage = |found: Vec<ParamError>, name: &str| {
+            out.extend(found.into_iter().map(|e| e.within(name)));
         };
-        stage(self.dac.validate(), "dac");
+        stage(self.dac.problems(), "dac");
         match &self.actuator {
             ActuatorParams::DcMotor { drive, motor, gear } => {
-                stage(drive.validate(), "drive");
-                stage(motor.validate(), "motor");
-                stage(gear.validate(), "gear");
+                stage(drive.problems(), "drive");
+                stage(motor.problems(), "motor");
+                stage(gear.problems(), "gear");
             }
-            ActuatorParams::Torque(t) => stage(t.validate(), "drive"),
+            ActuatorParams::Torque(t) => stage(t.problems(), "drive"),
         }
-        stage(self.friction.validate(), "friction");
+        stage(self.friction.problems(), "friction");
         match &self.sensor {
             PositionSensor::Potentiometer { pot, adc } => {
-                stage(pot.validate(), "sensor");
-                stage(adc.validate(), "sensor");
+                stage(pot.problems(), "sensor");
+                stage(adc.problems(), "sensor");
             }
             PositionSensor::Encoder { counts_per_rev } => stage(
-                crate::error::check::positive("counts_per_rev", *counts_per_rev).map(drop),
+                crate::error::check::positive("counts_per_rev", *counts_per_rev)
+                    .err()
+                    .into_iter()
+                    .collect(),
                 "sensor",
             ),
             PositionSensor::Exact => {}
         }
-        stage(self.velocity.validate(dt), "velocity");
+        stage(self.velocity.problems(dt), "velocity");
         out
     }
 

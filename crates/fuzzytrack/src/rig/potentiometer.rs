@@ -8,7 +8,7 @@
 //! states; 10 V / 300° would be 0.0333), centred so that `q = 0` reads 0 V. Beyond the span the
 //! wiper leaves the track and the reading saturates.
 
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check, first};
 
 /// Potentiometer parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,11 +32,19 @@ impl PotentiometerParams {
     /// Validates the parameters.
     ///
     /// # Errors
-    /// A [`ParamError`] naming `volts_per_deg` or `span_deg`.
+    /// A [`ParamError`] naming `volts_per_deg` or `span_deg`: the first of
+    /// [`PotentiometerParams::problems`].
     pub fn validate(&self) -> Result<(), ParamError> {
-        check::positive("volts_per_deg", self.sensitivity)?;
-        check::positive("span_deg", self.span)?;
-        Ok(())
+        first(self.problems())
+    }
+
+    /// Every rule the parameters break (empty when they are valid).
+    #[must_use]
+    pub fn problems(&self) -> Vec<ParamError> {
+        let mut out = Broken::default();
+        out.check(check::positive("volts_per_deg", self.sensitivity));
+        out.check(check::positive("span_deg", self.span));
+        out.into_vec()
     }
 
     /// Output voltage [V] at joint angle `q` [rad].

@@ -11,7 +11,7 @@ use crate::control::{
     Controller, Ctc, CtcGains, Flc, FlcGains, FuzzyPd, FuzzyPdGains, NominalModel, OutputSign, Pd,
     PdGains, PdGravity, Smc, SmcEstimate, SmcGains, fuzzy_pd::BUILTIN_FIS,
 };
-use crate::error::{ParamError, check};
+use crate::error::{Broken, ParamError, check};
 use crate::metrics::MetricsConfig;
 use crate::model::{Dynamics, Planar2, Planar2Params, Robot, builtin, dh, urdf};
 use crate::rig::{
@@ -122,12 +122,33 @@ fn bits(key: &str, b: i64) -> Result<u32, ParamError> {
         .ok_or_else(|| ParamError::new(key, b, "must lie between 0 (ideal) and 32"))
 }
 
-pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamError> {
+/// A joint's hardware, or every rule it breaks: the keys of every stage, each as written
+/// (`sensor.span_deg`, not the radians it becomes), and then every rule of every stage
+/// ([`JointRigParams::problems`]) against the control period `period` (none: the period is
+/// wrong itself, and the rules that need it are left out).
+pub(super) fn joint_rig(
+    j: &JointRigSection,
+    period: Option<f64>,
+) -> Result<JointRigParams, Vec<ParamError>> {
+    let mut broken = Broken::default();
+    // A value that cannot be converted is reported here and replaced by a valid one, so that
+    // the stage's own rules are checked on the rest.
+    let mut bits = |key: &str, b: i64| broken.check(bits(key, b)).unwrap_or(0);
+    let dac_bits = bits("dac.bits", j.dac.bits);
+    let adc_bits = match &j.sensor {
+        SensorSection::Potentiometer { adc_bits, .. } => bits("sensor.adc_bits", *adc_bits),
+        _ => 0,
+    };
     let dac = DacParams {
         limit: limit(j.dac.limit),
-        bits: bits("dac.bits", j.dac.bits)?,
+        bits: dac_bits,
         range: j.dac.range,
     };
+    // Stands in for an actuator that cannot be built, so that the other stages are checked.
+    let no_actuator = ActuatorParams::Torque(TorqueDriveParams {
+        gain: 1.0,
+        limit: None,
+    });
     let actuator = match (&j.drive, &j.motor, &j.gear) {
         (
             DriveSection::HBridge {
@@ -138,7 +159,7 @@ pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamErro
             Some(m),
             Some(g),
         ) => {
-            check::non_negative("gear.backlash_deg", g.backlash_deg)?;
+            broken.check(check::non_negative("gear.backlash_deg", g.backlash_deg));
             ActuatorParams::DcMotor {
                 drive: HBridgeParams {
                     gain: *gain,
@@ -160,23 +181,20 @@ pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamErro
                 },
             }
         }
-        (DriveSection::HBridge { .. }, None, _) => {
-            return Err(ParamError::new(
-                "motor",
+        (DriveSection::HBridge { .. }, m, _) => {
+            broken.push(ParamError::new(
+                if m.is_none() { "motor" } else { "gear" },
                 "missing",
-                "an h_bridge drive needs a [motor] table",
+                format!(
+                    "an h_bridge drive needs a [{}] table",
+                    if m.is_none() { "motor" } else { "gear" }
+                ),
             ));
-        }
-        (DriveSection::HBridge { .. }, _, None) => {
-            return Err(ParamError::new(
-                "gear",
-                "missing",
-                "an h_bridge drive needs a [gear] table",
-            ));
+            no_actuator
         }
         (DriveSection::Torque { gain, limit: l }, m, g) => {
             if m.is_some() || g.is_some() {
-                return Err(ParamError::new(
+                broken.push(ParamError::new(
                     if m.is_some() { "motor" } else { "gear" },
                     "present",
                     "a torque drive has no motor or gear: remove the table",
@@ -190,27 +208,28 @@ pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamErro
     };
     let friction = match &j.friction {
         None => FrictionParams::NONE,
-        Some(f) => friction(f)?,
+        Some(f) => broken.check(friction(f)).unwrap_or(FrictionParams::NONE),
     };
     let sensor = match &j.sensor {
         SensorSection::Potentiometer {
             volts_per_deg,
             span_deg,
-            adc_bits,
+            adc_bits: _,
             adc_range_volts,
             offset_volts,
             gain_error,
             noise_rms_volts,
         } => {
-            check::positive("sensor.volts_per_deg", *volts_per_deg)?;
-            check::positive("sensor.span_deg", *span_deg)?;
+            // As written: the stage's own rules see V/rad and radians.
+            broken.check(check::positive("sensor.volts_per_deg", *volts_per_deg));
+            broken.check(check::positive("sensor.span_deg", *span_deg));
             PositionSensor::Potentiometer {
                 pot: PotentiometerParams {
                     sensitivity: volts_per_deg / 1f64.to_radians(),
                     span: span_deg.to_radians(),
                 },
                 adc: AdcParams {
-                    bits: bits("sensor.adc_bits", *adc_bits)?,
+                    bits: adc_bits,
                     range: *adc_range_volts,
                     offset: *offset_volts,
                     gain_error: *gain_error,
@@ -230,13 +249,26 @@ pub(super) fn joint_rig(j: &JointRigSection) -> Result<JointRigParams, ParamErro
         },
         VelocitySection::Exact {} => VelocityEstimator::Exact,
     };
-    Ok(JointRigParams {
+    let joint = JointRigParams {
         dac,
         actuator,
         friction,
         sensor,
         velocity,
-    })
+    };
+    // A period of zero has an infinite Nyquist frequency: no rule against it is broken.
+    for e in joint.problems(period.unwrap_or(0.0)) {
+        broken.push(e);
+    }
+    let mut problems = broken.into_vec();
+    // A key checked as written above and again by its stage is reported once, as written.
+    let mut seen = std::collections::HashSet::new();
+    problems.retain(|e| seen.insert((e.key.clone(), e.rule.clone())));
+    if problems.is_empty() {
+        Ok(joint)
+    } else {
+        Err(problems)
+    }
 }
 
 fn friction(f: &FrictionSection) -> Result<FrictionParams, ParamError> {
@@ -260,14 +292,19 @@ fn friction(f: &FrictionSection) -> Result<FrictionParams, ParamError> {
     })
 }
 
-/// Every joint's hardware, or every joint's first error.
-pub(super) fn rig(r: &RigSection) -> Result<RigParams, Vec<ParamError>> {
-    let (joints, errors) = split(
-        r.joint
-            .iter()
-            .enumerate()
-            .map(|(i, j)| joint_rig(j).map_err(|e| e.within(&format!("rig.joint[{i}]")))),
-    );
+/// Every joint's hardware, or every rule every joint breaks (see [`joint_rig`]).
+pub(super) fn rig(r: &RigSection, period: Option<f64>) -> Result<RigParams, Vec<ParamError>> {
+    let mut joints = Vec::new();
+    let mut errors = Vec::new();
+    for (i, j) in r.joint.iter().enumerate() {
+        match joint_rig(j, period) {
+            Ok(j) => joints.push(j),
+            Err(es) => {
+                let at = format!("rig.joint[{i}]");
+                errors.extend(es.into_iter().map(|e| e.within(&at)));
+            }
+        }
+    }
     if errors.is_empty() {
         Ok(RigParams { joints })
     } else {
@@ -455,13 +492,17 @@ pub(super) fn per_joint(key: &str, v: &PerJoint, n: usize) -> Result<Vec<f64>, P
     }
 }
 
-pub(super) fn initial(i: &InitialSection, n: usize) -> Result<InitialState, ParamError> {
-    let q = per_joint("initial.q_deg", &i.q_deg, n)?;
-    let qd = per_joint("initial.qd_deg_s", &i.qd_deg_s, n)?;
-    Ok(InitialState {
-        q: q.into_iter().map(f64::to_radians).collect(),
-        qd: qd.into_iter().map(f64::to_radians).collect(),
-    })
+pub(super) fn initial(i: &InitialSection, n: usize) -> Result<InitialState, Vec<ParamError>> {
+    let mut broken = Broken::default();
+    let q = broken.check(per_joint("initial.q_deg", &i.q_deg, n));
+    let qd = broken.check(per_joint("initial.qd_deg_s", &i.qd_deg_s, n));
+    match (q, qd) {
+        (Some(q), Some(qd)) => Ok(InitialState {
+            q: q.into_iter().map(f64::to_radians).collect(),
+            qd: qd.into_iter().map(f64::to_radians).collect(),
+        }),
+        _ => Err(broken.into_vec()),
+    }
 }
 
 pub(super) fn sim(s: &SimSection) -> Result<SimConfig, Vec<ParamError>> {
@@ -509,8 +550,7 @@ pub(super) fn sim(s: &SimSection) -> Result<SimConfig, Vec<ParamError>> {
     }
 }
 
-pub(super) fn metrics(m: &MetricsSection) -> Result<MetricsConfig, ParamError> {
-    check::non_negative("metrics.settling_floor_deg", m.settling_floor_deg)?;
+pub(super) fn metrics(m: &MetricsSection) -> Result<MetricsConfig, Vec<ParamError>> {
     let c = MetricsConfig {
         window_start: m.window_start,
         window_end: m.window_end,
@@ -518,8 +558,21 @@ pub(super) fn metrics(m: &MetricsSection) -> Result<MetricsConfig, ParamError> {
         settling_floor: m.settling_floor_deg.to_radians(),
         settling_hold: m.settling_hold,
     };
-    c.validate().map_err(|e| e.within("metrics"))?;
-    Ok(c)
+    let problems: Vec<ParamError> = c
+        .problems()
+        .into_iter()
+        .map(|e| match e.key.as_str() {
+            // As written: the config holds radians.
+            "settling_floor" => ParamError::new("settling_floor_deg", m.settling_floor_deg, e.rule),
+            _ => e,
+        })
+        .map(|e| e.within("metrics"))
+        .collect();
+    if problems.is_empty() {
+        Ok(c)
+    } else {
+        Err(problems)
+    }
 }
 
 /// A validated controller of a scenario, ready to be instantiated (once per run thread).

@@ -61,6 +61,18 @@ impl std::fmt::Display for Problem {
     }
 }
 
+/// `value` of the key at `path` of `file` with the key's unit (`-2 [ohm]`), when it is a
+/// number and the key has one.
+#[must_use]
+pub fn with_unit(file: &Table, path: &str, value: String) -> String {
+    match keys::find(file, path) {
+        Some(k) if !k.unit.is_empty() && value.parse::<f64>().is_ok() => {
+            format!("{value} [{}]", k.unit)
+        }
+        _ => value,
+    }
+}
+
 /// A value for a person: its TOML type, and the value when it is short.
 fn found(v: &Value) -> String {
     let shown = v.to_string();

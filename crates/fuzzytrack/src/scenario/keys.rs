@@ -189,6 +189,50 @@ pub fn section(id: &str) -> Option<&'static Section> {
     SECTIONS.iter().copied().find(|s| s.id == id)
 }
 
+/// The key at `path` (`rig.all.motor.resistance`, `controller[1].kp[0]`) of the file `file`
+/// (whose tags, `kind = ...`, say which keys a table takes); `None` for a path the table does
+/// not know. A table whose tag is not given in it (a `[[rig.joint]]` override of one key)
+/// takes the key of any of its kinds.
+#[must_use]
+pub fn find(file: &toml::Table, path: &str) -> Option<&'static Key> {
+    let mut here = Some((&ROOT, Some(file)));
+    let mut found = None;
+    for part in path.split('.') {
+        let (sec, table) = here?;
+        let mut pieces = part.split('[');
+        let name = pieces.next()?;
+        let index = pieces
+            .next()
+            .and_then(|i| i.trim_end_matches(']').parse::<usize>().ok());
+        let kind = sec.tag.and_then(|(tag, _)| table?.get(tag)?.as_str());
+        let key = match kind {
+            Some(_) => sec.keys_for(kind).into_iter().find(|k| k.name == name),
+            None => sec
+                .keys
+                .iter()
+                .chain(
+                    sec.tag
+                        .into_iter()
+                        .flat_map(|(_, kinds)| kinds.iter().flat_map(|(_, keys)| keys.iter())),
+                )
+                .find(|k| k.name == name),
+        }?;
+        found = Some(key);
+        let value = table.and_then(|t| t.get(name));
+        let value = match (value, index) {
+            (Some(toml::Value::Array(a)), Some(i)) => a.get(i),
+            (v, _) => v,
+        };
+        let table = value.and_then(toml::Value::as_table);
+        here = match key.ty {
+            Ty::Table(id) => Some((section(id)?, table)),
+            Ty::Model => Some((&ROBOT, table)),
+            _ => None,
+        };
+    }
+    found
+}
+
 /// The file.
 pub const ROOT: Section = Section {
     id: "root",

@@ -272,40 +272,30 @@ impl Scenario {
         let file: schema::ScenarioFile = read(toml::Value::Table(table))
             .map_err(|(k, m)| fail(vec![Problem::new(check::user_key(&raw, &k), m)]))?;
         let mut broken = |e: ParamError| {
-            problems.push(Problem::rule(
-                check::user_key(&raw, &e.key),
-                e.value,
-                e.rule,
-            ));
+            let key = check::user_key(&raw, &e.key);
+            let value = check::with_unit(&raw, &key, e.value);
+            problems.push(Problem::rule(key, value, e.rule));
         };
-        let sim = build::sim(&file.sim)
-            .map_err(|es| es.into_iter().for_each(&mut broken))
-            .ok();
-        let rig = build::rig(&file.rig)
-            .map_err(|es| es.into_iter().for_each(&mut broken))
-            .ok();
-        let trajectory = build::trajectory(&file.trajectory)
-            .map_err(|es| es.into_iter().for_each(&mut broken))
-            .ok();
-        let initial = build::initial(&file.initial, dof).map_err(&mut broken).ok();
-        let metrics = build::metrics(&file.metrics).map_err(&mut broken).ok();
-        let controllers = build::controllers(&file.controller, &robot, base)
-            .map_err(|es| es.into_iter().for_each(&mut broken))
-            .ok();
-        let safety = safety::build(file.safety.as_ref(), dof)
-            .map_err(&mut broken)
-            .ok();
-        let daq = daq::build(file.daq.as_ref(), dof).map_err(&mut broken).ok();
-        // Each joint's hardware on its own, so that every joint's problem is found, against
-        // the control period as written even when another [sim] setting is wrong.
+        // Each joint's hardware against the control period as written, even when another
+        // [sim] setting is wrong.
         let period = Some(file.sim.period).filter(|&p| p > 0.0 && p.is_finite());
-        if let (Some(period), Some(rig)) = (period, &rig) {
-            for (i, j) in rig.joints.iter().enumerate() {
-                for e in j.problems(period) {
-                    broken(e.within(&format!("rig.joint[{i}]")));
-                }
-            }
-        }
+        let sim = kept(build::sim(&file.sim), &mut broken);
+        let rig = kept(build::rig(&file.rig, period), &mut broken);
+        let trajectory = kept(build::trajectory(&file.trajectory), &mut broken);
+        let initial = kept(build::initial(&file.initial, dof), &mut broken);
+        let metrics = kept(build::metrics(&file.metrics), &mut broken);
+        let controllers = kept(
+            build::controllers(&file.controller, &robot, base),
+            &mut broken,
+        );
+        let safety = kept(
+            safety::build(file.safety.as_ref(), dof).map_err(|e| vec![e]),
+            &mut broken,
+        );
+        let daq = kept(
+            daq::build(file.daq.as_ref(), dof).map_err(|e| vec![e]),
+            &mut broken,
+        );
         let (
             Some(sim),
             Some(rig),
@@ -434,6 +424,11 @@ impl Scenario {
         );
         s
     }
+}
+
+/// The value of `r`, or `None` with each of its errors handed to `broken`.
+fn kept<T>(r: Result<T, Vec<ParamError>>, broken: &mut impl FnMut(ParamError)) -> Option<T> {
+    r.map_err(|es| es.into_iter().for_each(broken)).ok()
 }
 
 /// Parses scenario TOML into a table ready for [`Scenario::from_table`]: syntax checked,

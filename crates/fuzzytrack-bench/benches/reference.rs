@@ -3,7 +3,9 @@
 //!
 //! - `reference_textbook_flc_10s`: the textbook plant of `scenarios/textbook.toml` (the
 //!   paper's arm in closed form, torque drives, exact sensors, FLC, one RK4 step per 1 ms
-//!   period), 10 000 periods; the Rust run also keeps its full log.
+//!   period), 10 000 periods. The C++ loop keeps 9 values per period (t, q_ref, q, qd,
+//!   command); `fuzzytrack_cpp_log` keeps the same 9 in a flat row buffer
+//!   ([`textbook::CppLog`]), `fuzzytrack_full_log` the whole 29-value log of every run.
 //! - `reference_flc_update`: one FLC update of two joints, against C++ with `std::tanh` and with
 //!   a one-exponential tanh.
 //! - `reference_pd_update`: one PD update of two joints.
@@ -13,7 +15,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use fuzzytrack::control::ControlInput;
+use fuzzytrack::control::{ControlInput, Controller};
 use fuzzytrack::scenario::{ControllerSpec, Scenario};
 use fuzzytrack_bench::{cpp, textbook};
 
@@ -28,10 +30,16 @@ fn textbook_loop(c: &mut Criterion) {
     group.bench_function("cpp", |b| {
         b.iter(|| black_box(cpp::textbook_flc(black_box(&p), Some(&mut log))))
     });
+    // The controller as `compare`, `run` and `sweep` call it: through the scenario's enum, no
+    // vtable.
     let mut sim = scenario.simulation();
-    let mut flc = scenario.controller("FLC").unwrap().build().unwrap();
-    group.bench_function("fuzzytrack", |b| {
-        b.iter(|| black_box(sim.run(flc.as_mut()).unwrap()))
+    let mut flc = scenario.controller("FLC").unwrap().instantiate().unwrap();
+    group.bench_function("fuzzytrack_cpp_log", |b| {
+        let mut log = textbook::CppLog::with_capacity(p.samples);
+        b.iter(|| black_box(sim.run_into(&mut flc, &mut log, None).unwrap()))
+    });
+    group.bench_function("fuzzytrack_full_log", |b| {
+        b.iter(|| black_box(sim.run(&mut flc).unwrap()))
     });
     group.finish();
 }
@@ -87,7 +95,7 @@ fn flc_update(c: &mut Criterion) {
             black_box(u)
         })
     });
-    let mut flc = named.build().unwrap();
+    let mut flc = named.instantiate().unwrap();
     group.bench_function("fuzzytrack", |b| {
         b.iter(|| {
             flc.update(&input(&SAMPLE), &mut u);
@@ -113,7 +121,7 @@ fn pd_update(c: &mut Criterion) {
             black_box(u)
         })
     });
-    let mut pd = named.build().unwrap();
+    let mut pd = named.instantiate().unwrap();
     group.bench_function("fuzzytrack", |b| {
         b.iter(|| {
             pd.update(&input(&SAMPLE), &mut u);

@@ -4,13 +4,13 @@
 //! valgrind --tool=callgrind target/release/examples/profile_kernels flc 100000
 //! ```
 //!
-//! Kernels: `flc`, `pd` (the scenario's controllers, through `Box<dyn Controller>`, as the
+//! Kernels: `flc`, `pd` (the scenario's controllers, through its enum of laws, as the
 //! loop calls them), `cpp_flc_std_tanh`, `cpp_flc_one_exp`, `cpp_pd` (the C++ references).
 //! Subtract a run with 0 iterations and divide by the count for the cost of one update.
 
 use std::hint::black_box;
 
-use fuzzytrack::control::ControlInput;
+use fuzzytrack::control::{ControlInput, Controller};
 use fuzzytrack::scenario::{ControllerSpec, Scenario};
 use fuzzytrack_bench::cpp;
 
@@ -31,10 +31,11 @@ fn main() {
         qd_est: black_box(&qd_est),
     };
     let mut u = [0.0; 2];
+    let start = std::time::Instant::now();
     let spec = |name: &str| &scenario.controller(name).expect("a paper controller").spec;
     match kernel {
         "flc" | "pd" => {
-            let mut c = scenario.controller(kernel).unwrap().build().unwrap();
+            let mut c = scenario.controller(kernel).unwrap().instantiate().unwrap();
             for _ in 0..count {
                 c.update(&input(), &mut u);
                 black_box(u);
@@ -75,4 +76,8 @@ fn main() {
         }
         other => panic!("unknown kernel {other}"),
     }
+    eprintln!(
+        "{kernel}: {:.3} ns per call",
+        start.elapsed().as_secs_f64() * 1e9 / count.max(1) as f64
+    );
 }

@@ -3,7 +3,9 @@
 //! The plant is `twin`, `ideal` (every rig imperfection off), `textbook` (the C++ reference's
 //! set-up, `scenarios/textbook.toml`) or `trial` (trial 0 of `scenarios/robustness.toml`, as
 //! `sweep` runs it: gear backlash, the eight-value fast path of the twin). The controller is
-//! called as `compare` and `sweep` call it (`NamedController::instantiate`, no vtable).
+//! called as `compare` and `sweep` call it (`NamedController::instantiate`, no vtable). A fifth
+//! argument picks the log: `full` (the default, the simulation's whole log), `cpp` (the C++
+//! reference loop's 9 values per sample, `fuzzytrack_bench::textbook::CppLog`) or `none`.
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -32,8 +34,17 @@ fn main() {
         .instantiate()
         .unwrap();
     let start = std::time::Instant::now();
+    let sink = args.get(5).map_or("full", String::as_str);
+    let mut cpp_log = fuzzytrack_bench::textbook::CppLog::with_capacity(scenario.sim.samples());
     for _ in 0..reps {
-        sim.run(&mut c).unwrap();
+        match sink {
+            "full" => sim.run(&mut c).unwrap(),
+            "cpp" => sim.run_into(&mut c, &mut cpp_log, None).unwrap(),
+            "none" => sim
+                .run_into(&mut c, &mut fuzzytrack::sim::NoLog, None)
+                .unwrap(),
+            other => panic!("unknown log {other}: full, cpp or none"),
+        };
     }
     eprintln!(
         "{name} on {plant}: {:.3} ms per run",

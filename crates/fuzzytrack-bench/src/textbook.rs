@@ -5,10 +5,10 @@
 use fuzzytrack::model::Robot;
 use fuzzytrack::rig::{ActuatorParams, PositionSensor, VelocityEstimator};
 use fuzzytrack::scenario::{ControllerSpec, Scenario};
-use fuzzytrack::sim::Integrator;
+use fuzzytrack::sim::{Channel, Integrator, LogSink, Reads, Row};
 use fuzzytrack::trajectory::JointTrajectory;
 
-use crate::cpp::Textbook;
+use crate::cpp::{LOG_WIDTH, Textbook};
 
 const TEXT: &str = include_str!("../scenarios/textbook.toml");
 
@@ -85,4 +85,56 @@ pub fn cpp_parameters(scenario: &Scenario) -> Result<Textbook, String> {
         p.a_ev[i] = gains.a_ev[i];
     }
     Ok(p)
+}
+
+/// The log the C++ loop keeps, as a [`LogSink`]: [`LOG_WIDTH`] values per sample (t, q_ref,
+/// q, qd, command of two joints) in one flat buffer preallocated for the run, row after row,
+/// in the C++ loop's order. It reads neither the errors nor the controller's internal
+/// signals, so the loop computes neither: the Rust loop then does the C++ loop's work.
+#[derive(Debug, Clone)]
+pub struct CppLog {
+    rows: Vec<f64>,
+}
+
+impl CppLog {
+    /// Room for `samples` rows.
+    #[must_use]
+    pub fn with_capacity(samples: usize) -> Self {
+        Self {
+            rows: Vec::with_capacity(LOG_WIDTH * samples),
+        }
+    }
+
+    /// The rows, [`LOG_WIDTH`] values each.
+    #[must_use]
+    pub fn rows(&self) -> &[f64] {
+        &self.rows
+    }
+}
+
+impl LogSink for CppLog {
+    fn begin(&mut self, dof: usize, _internal_names: &'static [&'static str]) {
+        assert_eq!(dof, 2, "the C++ loop's log has two joints");
+        self.rows.clear();
+    }
+
+    #[inline]
+    fn record(&mut self, row: &Row<'_>) {
+        if self.rows.len() + LOG_WIDTH > self.rows.capacity() {
+            return;
+        }
+        let (q_ref, q, qd, u) = (
+            row.channel(Channel::QRef),
+            row.channel(Channel::Q),
+            row.channel(Channel::Qd),
+            row.channel(Channel::Command),
+        );
+        self.rows.extend_from_slice(&[
+            row.t, q_ref[0], q_ref[1], q[0], q[1], qd[0], qd[1], u[0], u[1],
+        ]);
+    }
+
+    fn reads(&self) -> Reads {
+        Reads::NOTHING
+    }
 }

@@ -63,6 +63,43 @@ fn textbook_run_matches_the_cpp_loop() {
 }
 
 #[test]
+fn the_cpp_loops_log_in_rust_keeps_the_full_logs_values() {
+    // `CppLog` (the benchmark's `fuzzytrack_cpp_log`) keeps the C++ loop's 9 values per
+    // sample, which are the full log's to the bit: a sink that reads less does not change the
+    // run.
+    let scenario = textbook::scenario();
+    let p = textbook::cpp_parameters(&scenario).unwrap();
+    let mut sim = scenario.simulation();
+    let mut flc = scenario.controller("FLC").unwrap().instantiate().unwrap();
+    let mut small = textbook::CppLog::with_capacity(p.samples);
+    let outcome = sim.run_into(&mut flc, &mut small, None).unwrap();
+    assert_eq!(sim.run(&mut flc).unwrap(), outcome);
+    let log = sim.log();
+    assert_eq!(small.rows().len(), cpp::LOG_WIDTH * log.len());
+    let column = |k: usize| -> Vec<u64> {
+        small
+            .rows()
+            .chunks(cpp::LOG_WIDTH)
+            .map(|r| r[k].to_bits())
+            .collect()
+    };
+    let bits = |s: &[f64]| -> Vec<u64> { s.iter().map(|v| v.to_bits()).collect() };
+    assert_eq!(column(0), bits(log.time()));
+    for (k, channel) in [Channel::QRef, Channel::Q, Channel::Qd, Channel::Command]
+        .into_iter()
+        .enumerate()
+    {
+        for i in 0..2 {
+            assert_eq!(
+                column(1 + 2 * k + i),
+                bits(log.series(channel, i)),
+                "{channel:?} of joint {i}"
+            );
+        }
+    }
+}
+
+#[test]
 fn the_run_tolerance_catches_a_one_ppm_change() {
     let p = textbook::cpp_parameters(&textbook::scenario()).unwrap();
     let mut changed = p;

@@ -412,6 +412,14 @@ impl LogSink for OnlineMetrics {
         self.joints.fill(OnlineJoint::default());
     }
 
+    /// The true errors, not the controller's internal signals.
+    fn reads(&self) -> crate::sim::Reads {
+        crate::sim::Reads {
+            errors: true,
+            internals: false,
+        }
+    }
+
     fn record(&mut self, row: &Row<'_>) {
         // The window of `window`: the log's times are increasing.
         let eps = 1e-9;

@@ -59,7 +59,9 @@ pub struct Flc {
     /// Per joint `[a_u, 2 a_ep, 2 a_ev]`, precomputed.
     joints: Vec<[f64; 3]>,
     gains: FlcGains,
-    lyapunov: Vec<f64>,
+    /// Per joint `[e, ed]` of the last update: the logged `V` is computed from them only when
+    /// it is logged ([`Controller::internals`]).
+    errors: Vec<[f64; 2]>,
 }
 
 impl Flc {
@@ -85,7 +87,7 @@ impl Flc {
                 .map(|i| [gains.a_u[i], 2.0 * gains.a_ep[i], 2.0 * gains.a_ev[i]])
                 .collect(),
             gains,
-            lyapunov: vec![0.0; n],
+            errors: vec![[0.0; 2]; n],
         })
     }
 
@@ -119,14 +121,14 @@ impl Controller for Flc {
     }
 
     fn reset(&mut self) {
-        self.lyapunov.fill(0.0);
+        self.errors.fill([0.0; 2]);
     }
 
     fn update(&mut self, input: &ControlInput<'_>, command: &mut [f64]) {
-        let outputs = command.iter_mut().zip(&mut self.lyapunov);
-        for (((u, v), joint), (e, ed)) in outputs.zip(&self.joints).zip(input.errors()) {
+        let outputs = command.iter_mut().zip(&mut self.errors);
+        for (((u, kept), joint), (e, ed)) in outputs.zip(&self.joints).zip(input.errors()) {
             *u = law(joint, e, ed);
-            *v = 0.5 * (e * e + ed * ed);
+            *kept = [e, ed];
         }
     }
 
@@ -135,9 +137,8 @@ impl Controller for Flc {
     }
 
     fn internals(&self, out: &mut [f64]) {
-        // Element copy: for a handful of joints it beats a call to memcpy.
-        for (o, &v) in out.iter_mut().zip(&self.lyapunov) {
-            *o = v;
+        for (v, &[e, ed]) in out.iter_mut().zip(&self.errors) {
+            *v = 0.5 * (e * e + ed * ed);
         }
     }
 }

@@ -93,6 +93,40 @@ impl<'a> Row<'a> {
     }
 }
 
+/// What a sink reads of each row beyond the values the loop holds anyway, so that the loop
+/// computes only that: the true errors ([`Channel::E`], [`Channel::Ed`]) and the controller's
+/// internal signals. A sink that does not read them sees unspecified values there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Reads {
+    /// The true errors `e = q_ref - q`, `ed = qd_ref - qd`.
+    pub errors: bool,
+    /// The controller's internal signals ([`Row::internals`]).
+    pub internals: bool,
+}
+
+impl Reads {
+    /// Every value of the row.
+    pub const ALL: Self = Self {
+        errors: true,
+        internals: true,
+    };
+
+    /// Nothing beyond the values the loop holds anyway.
+    pub const NOTHING: Self = Self {
+        errors: false,
+        internals: false,
+    };
+
+    /// What either reads.
+    #[must_use]
+    pub fn or(self, other: Self) -> Self {
+        Self {
+            errors: self.errors || other.errors,
+            internals: self.internals || other.internals,
+        }
+    }
+}
+
 /// Where the loop's rows go: the preallocated [`Log`](super::Log), a lock-free ring drained by
 /// another thread, a streaming writer.
 pub trait LogSink {
@@ -102,6 +136,12 @@ pub trait LogSink {
 
     /// One row, once complete. Must not allocate, lock or block.
     fn record(&mut self, row: &Row<'_>);
+
+    /// What this sink reads of a row (asked once, at the start of a run): every value unless
+    /// it says otherwise.
+    fn reads(&self) -> Reads {
+        Reads::ALL
+    }
 }
 
 /// A sink that keeps nothing.
@@ -111,6 +151,9 @@ pub struct NoLog;
 impl LogSink for NoLog {
     fn begin(&mut self, _dof: usize, _internal_names: &'static [&'static str]) {}
     fn record(&mut self, _row: &Row<'_>) {}
+    fn reads(&self) -> Reads {
+        Reads::NOTHING
+    }
 }
 
 /// Both sinks, each given every row (the measures of a run and its streamed time series, for
@@ -126,6 +169,10 @@ impl<A: LogSink, B: LogSink> LogSink for (A, B) {
         self.0.record(row);
         self.1.record(row);
     }
+
+    fn reads(&self) -> Reads {
+        self.0.reads().or(self.1.reads())
+    }
 }
 
 /// A borrowed sink.
@@ -137,6 +184,10 @@ impl<S: LogSink + ?Sized> LogSink for &mut S {
     #[inline]
     fn record(&mut self, row: &Row<'_>) {
         (**self).record(row);
+    }
+
+    fn reads(&self) -> Reads {
+        (**self).reads()
     }
 }
 
@@ -199,6 +250,8 @@ pub struct ControlLoop {
     applied: Applied,
     internals: Vec<f64>,
     n_internals: usize,
+    /// What the sink of the current run reads ([`LogSink::reads`]).
+    reads: Reads,
     /// The row of a period whose applied values come later ([`Report::Later`]): every
     /// channel flat, then the internals.
     staged_row: Vec<f64>,
@@ -240,6 +293,7 @@ impl ControlLoop {
             applied: Applied::new(dof),
             internals: Vec::new(),
             n_internals: 0,
+            reads: Reads::ALL,
             staged_row: Vec::new(),
             staged: None,
             next_k: 0,
@@ -363,6 +417,11 @@ impl ControlLoop {
         self.staged = None;
         self.next_k = 0;
         self.command.fill(0.0);
+        // Values the sink does not read are left as they are: zero from here.
+        self.e.fill(0.0);
+        self.ed.fill(0.0);
+        self.internals.fill(0.0);
+        self.reads = sink.reads();
         sink.begin(self.dof, names);
         hardware.activate().map_err(StartError::Hardware)
     }
@@ -409,7 +468,9 @@ impl ControlLoop {
             }
             return ReadPhase::Stale;
         }
-        self.emit_staged(sink);
+        if self.staged.is_some() {
+            self.emit_staged(sink);
+        }
         if self.sample.k >= self.samples as u64 {
             // Periods were skipped up to or past the end of the run.
             return ReadPhase::Ended(self.end(hardware, sink, Outcome::Completed));
@@ -560,14 +621,17 @@ impl ControlLoop {
         C: Controller + ?Sized,
         S: LogSink + ?Sized,
     {
-        let s = &self.sample;
-        for (e, (r, q)) in self.e.iter_mut().zip(self.q_ref.iter().zip(&s.q)) {
-            *e = r - q;
+        if self.reads.errors {
+            let (n, s) = (self.dof, &self.sample);
+            let (q_ref, qd_ref, q, qd) =
+                (&self.q_ref[..n], &self.qd_ref[..n], &s.q[..n], &s.qd[..n]);
+            let (e, ed) = (&mut self.e[..n], &mut self.ed[..n]);
+            for i in 0..n {
+                e[i] = q_ref[i] - q[i];
+                ed[i] = qd_ref[i] - qd[i];
+            }
         }
-        for (ed, (r, qd)) in self.ed.iter_mut().zip(self.qd_ref.iter().zip(&s.qd)) {
-            *ed = r - qd;
-        }
-        if self.n_internals > 0 {
+        if self.reads.internals && self.n_internals > 0 {
             controller.internals(&mut self.internals[..self.n_internals]);
         }
         match written {

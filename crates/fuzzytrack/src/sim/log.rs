@@ -249,7 +249,7 @@ impl super::LogSink for Log {
     #[inline]
     fn record(&mut self, row: &super::Row<'_>) {
         let r = self.rows;
-        if r == self.capacity {
+        if r >= self.capacity {
             return;
         }
         self.time.push(row.t);
@@ -282,13 +282,18 @@ impl Log {
     #[inline]
     fn store<const N: usize>(&mut self, r: usize, row: &super::Row<'_>) {
         let cap = self.capacity;
-        let column = &mut self.data[r..];
+        // Row `r` of series `s` (channel `c`, joint `j`: `s = c N + j`) is `data[s * cap + r]`.
+        // One check for the whole row: the last series' value is in the buffer.
+        assert!(r < cap && self.data.len() >= Channel::ALL.len() * N * cap);
+        let at = self.data.as_mut_ptr().wrapping_add(r);
         for (c, values) in row.channels().iter().enumerate() {
             let values: &[f64; N] = (*values)
                 .try_into()
                 .expect("a row has one value per joint in every channel");
             for (j, &v) in values.iter().enumerate() {
-                column[(c * N + j) * cap] = v;
+                // SAFETY: `(c N + j) cap + r < 13 N cap <= data.len()` for `c < 13`, `j < N`
+                // and `r < cap` (asserted above), so the write is inside `data`.
+                unsafe { *at.add((c * N + j) * cap) = v };
             }
         }
     }

@@ -27,7 +27,7 @@ pub mod log;
 pub mod outcome;
 pub mod plant;
 
-pub use control_loop::{ControlLoop, LogSink, NoLog, ReadPhase, Row, StartError};
+pub use control_loop::{ControlLoop, LogSink, NoLog, ReadPhase, Reads, Row, StartError};
 pub use integrator::{Integrator, IntegratorWorkspace};
 pub use log::{Channel, Log};
 pub use outcome::{DivergenceCause, Outcome, StopReason};

@@ -116,11 +116,15 @@ impl Trajectory {
     /// Writes the reference at `t` into `q`, `qd`, `qdd`. Does not allocate.
     #[inline]
     pub fn sample_into(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
-        for (i, j) in self.joints.iter().enumerate() {
+        let n = self.joints.len();
+        debug_assert!(
+            q.len() >= n && qd.len() >= n && qdd.len() >= n,
+            "one entry per joint"
+        );
+        let out = q.iter_mut().zip(qd.iter_mut().zip(qdd));
+        for (j, (q, (qd, qdd))) in self.joints.iter().zip(out) {
             let s = j.sample(t);
-            q[i] = s.q;
-            qd[i] = s.qd;
-            qdd[i] = s.qdd;
+            (*q, *qd, *qdd) = (s.q, s.qd, s.qdd);
         }
     }
 }

@@ -315,3 +315,54 @@ fn first_order_sugeno() {
     .unwrap();
     assert_abs_diff_eq!(eval1(&fis, 0.5), 2.75, epsilon = 1e-14);
 }
+
+#[test]
+fn two_rules_on_one_term_under_every_implication_and_aggregation() {
+    // Two rules of weight 0.5 on 'x is all' (degree 1), both 'y is T' with T = trimf [0 0 10]:
+    // mu_k = 1 - k/100 at y_k = k/10, k = 0..100. Each rule's implied set is imp(0.5, mu_k);
+    // the aggregate combines the two. With S(f) = sum f_k and the centroid S(f y) / S(f):
+    // - prod, max or sum: 0.5 mu or mu, a multiple of the triangle: its centroid 3.3
+    //   (S(mu) = 50.5, S(mu y) = 166.65).
+    // - min, max or sum: min(0.5, mu) or twice it; min(0.5, mu_k) is 0.5 for k <= 50 and
+    //   1 - k/100 beyond (min does not distribute over the sum: not min(1, mu)):
+    //     S(f)   = 0.5 * 51 + (50 - 3775/100)                        = 37.75
+    //     S(f y) = 0.5 * 1275/10 + (3775/10 - (338350 - 42925)/1000) = 145.825
+    // - min, probor: 2 m - m^2 with m = min(0.5, mu_k): 0.75 for k <= 50, 1 - u^2 beyond
+    //   (u = k/100; sum_{51..100} k^2 = 295425, k^3 = 5050^2 - 1275^2 = 23876875):
+    //     S(g)   = 0.75 * 51 + 50 - 29.5425            = 58.7075
+    //     S(g y) = 0.75 * 127.5 + 377.5 - 238.76875    = 234.35625
+    // - prod, probor: 0.5 mu + 0.5 mu - 0.25 mu^2 = mu - mu^2 / 4, not (0.5 + 0.5) mu
+    //   (with j = 100 - k: S(mu^2) = 338350/1e4, S(mu^2 y) = (100 * 338350 - 5050^2)/1e5):
+    //     S(g)   = 50.5 - 33.835 / 4   = 42.04125
+    //     S(g y) = 166.65 - 83.325 / 4 = 145.81875
+    let all = M::Trapezoidal {
+        a: -1.0,
+        b: 0.0,
+        c: 10.0,
+        d: 11.0,
+    };
+    let t = M::Triangular {
+        a: 0.0,
+        b: 0.0,
+        c: 10.0,
+    };
+    let clipped = 145.825 / 37.75;
+    for (imp, agg, want) in [
+        (ImpMethod::Prod, AggMethod::Max, 3.3),
+        (ImpMethod::Prod, AggMethod::Sum, 3.3),
+        (ImpMethod::Min, AggMethod::Max, clipped),
+        (ImpMethod::Min, AggMethod::Sum, clipped),
+        (ImpMethod::Min, AggMethod::Probor, 234.35625 / 58.7075),
+        (ImpMethod::Prod, AggMethod::Probor, 145.81875 / 42.04125),
+    ] {
+        let mut def = FisDefinition::new("two-on-one", FisType::Mamdani)
+            .input(InputDef::new("x", [0.0, 10.0]).term("all", all.clone()))
+            .output(OutputDef::new("y", [0.0, 10.0]).term("T", t.clone()))
+            .rule(RuleDef::and(&[1], &[1]).weight(0.5))
+            .rule(RuleDef::and(&[1], &[1]).weight(0.5));
+        def.imp_method = imp;
+        def.agg_method = agg;
+        let fis = Fis::new(def).unwrap();
+        assert_abs_diff_eq!(eval1(&fis, 3.0), want, epsilon = 1e-12);
+    }
+}

@@ -121,3 +121,65 @@ fn direct_arithmetic_strengths_are_relative_to_the_strongest_rule() {
     assert_eq!(ex.rules[1].relative, 0.5);
     assert_abs_diff_eq!(ex.rules[1].ln_strength, 0.25f64.ln(), epsilon = 1e-15);
 }
+
+#[test]
+fn the_accessors_read_the_file() {
+    // paper-4rule.fis: Name='paper-4rule', inputs 'e' and 'ed' on [-10 10], output 'u' on
+    // [-2 2], NumRules=4.
+    let fis = paper();
+    assert_eq!(fis.name(), "paper-4rule");
+    assert_eq!(
+        (fis.num_inputs(), fis.num_outputs(), fis.num_rules()),
+        (2, 1, 4)
+    );
+    assert_eq!((fis.input_name(0), fis.input_name(1)), ("e", "ed"));
+    assert_eq!(fis.output_name(0), "u");
+    assert_eq!(fis.input_range(1), [-10.0, 10.0]);
+    assert_eq!(fis.output_range(0), [-2.0, 2.0]);
+    assert_eq!(
+        (fis.input_index("ed"), fis.input_index("u")),
+        (Some(1), None)
+    );
+    assert_eq!(
+        (fis.output_index("u"), fis.output_index("e")),
+        (Some(0), None)
+    );
+}
+
+#[test]
+fn out_of_range_means_strictly_outside_and_no_firing_is_relative_zero() {
+    // paper-4rule.fis: both inputs on [-10 10], clamped. The ends are inside.
+    let fis = paper();
+    let mut d = fis.make_data();
+    let mut out = [0.0];
+    for (x, outside) in [(-10.0, false), (10.0, false), (-10.5, true), (10.5, true)] {
+        fis.evaluate(&mut d, &[x, 0.0], &mut out);
+        assert_eq!(d.input_out_of_range(0), outside, "e = {x}");
+        assert!(!d.input_out_of_range(1));
+    }
+    // Direct arithmetic with no rule firing: x = 5 is outside the support of the only term
+    // (trimf [0 1 2]), so the strength is 0 and so is its relative strength (not 0/0).
+    let def = FisDefinition::new("none", FisType::Mamdani)
+        .input(InputDef::new("x", [0.0, 10.0]).term(
+            "low",
+            M::Triangular {
+                a: 0.0,
+                b: 1.0,
+                c: 2.0,
+            },
+        ))
+        .output(OutputDef::new("y", [0.0, 10.0]).term(
+            "T",
+            M::Triangular {
+                a: 0.0,
+                b: 5.0,
+                c: 10.0,
+            },
+        ))
+        .rule(RuleDef::and(&[1], &[1]));
+    let ex = Fis::new(def).unwrap().explain(&[5.0]);
+    assert_eq!(ex.rules[0].rule, 1, "rules are numbered from 1");
+    assert_eq!(ex.rules[0].strength, 0.0);
+    assert_eq!(ex.rules[0].relative, 0.0);
+    assert_eq!(ex.status[0], OutputStatus::NoRuleFired);
+}

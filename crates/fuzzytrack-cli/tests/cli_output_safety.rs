@@ -10,20 +10,11 @@
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::run_hint;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
-    c.env("NO_COLOR", "1")
-        .env_remove("SLURM_CPUS_PER_TASK")
-        .env_remove("FUZZYTRACK_MAX_MEMORY")
-        .env_remove("FUZZYTRACK_MAX_DISK");
-    c
-}
+use common::{bin, run_hint, stderr};
 
 fn run_in(dir: &Path, args: &[&str]) -> Output {
     bin()
@@ -31,10 +22,6 @@ fn run_in(dir: &Path, args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// The paper's experiment shortened to `duration` seconds, named `name`.

@@ -7,48 +7,16 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::run_hint;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
-    c.env("NO_COLOR", "1").env_remove("SLURM_CPUS_PER_TASK");
-    c
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{bin, run, run_hint, stderr};
 
 /// The built-in robustness study, shortened to `duration` s runs measured from a fifth of
 /// that, with `trials` trials.
 fn short_scenario(dir: &Path, name: &str, duration: f64, trials: usize) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/robustness.toml"
-    ))
-    .unwrap();
-    let text = text
-        .replace(
-            "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",
-            &format!("duration = {duration:?}"),
-        )
-        .replace(
-            "window_start = 2.0",
-            &format!("window_start = {:?}", duration / 5.0),
-        )
-        .replace("trials = 2000", &format!("trials = {trials}"));
-    assert!(text.contains(&format!("trials = {trials}")));
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+    common::short_study(dir, name, duration, Some(trials))
 }
 
 /// Every file of a folder, by relative path.

@@ -4,53 +4,12 @@
 //! reproduces the tuned objective; robust tunes and the hold-out study run; bad input exits 2
 //! naming the key or option.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::run_hint;
-
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
-    c.env("NO_COLOR", "1").env_remove("SLURM_CPUS_PER_TASK");
-    c
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// The built-in robustness study (the paper's scenario and its [study]), shortened to
-/// `duration` s runs measured from a fifth of that, and without its trial count when
-/// `trials` is None.
-fn short_scenario(dir: &Path, name: &str, duration: f64, trials: Option<usize>) -> PathBuf {
-    let text = std::fs::read_to_string(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../scenarios/robustness.toml"
-    ))
-    .unwrap();
-    let text = text
-        .replace(
-            "duration = 10.0             # [s] [paper] 0 -> 45 deg in 10 s",
-            &format!("duration = {duration:?}"),
-        )
-        .replace(
-            "window_start = 2.0",
-            &format!("window_start = {:?}", duration / 5.0),
-        )
-        .replace(
-            "trials = 2000               # `--trials` overrides",
-            &trials.map_or_else(String::new, |t| format!("trials = {t}")),
-        );
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
+use common::{bin, run, run_hint, short_study as short_scenario, stderr};
 
 fn tune(s: &Path, out: &Path, extra: &[&str]) -> Output {
     bin()
@@ -258,11 +217,14 @@ fn a_robust_tune_validates_on_fresh_trials() {
         .iter()
         .map(|c| c["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["PD", "FLC", "CTC", "SMC", "PD-given"]);
+    // Only the tuned controller and its given gains: the others were not tuned, and under
+    // their plain names they would pass for tuned. The report says which were left out.
+    assert_eq!(names, ["PD", "PD-given"]);
+    let md = std::fs::read_to_string(out.join("tune.md")).unwrap();
+    assert!(md.contains("| PD | PD-given |"), "{md}");
     assert!(
-        std::fs::read_to_string(out.join("tune.md"))
-            .unwrap()
-            .contains("| PD | PD-given |")
+        md.contains("Not tuned, so not in the hold-out: FLC, CTC, SMC."),
+        "{md}"
     );
 }
 

@@ -1,5 +1,6 @@
 //! Hold-out validation of a tune: the tuned controllers and the scenario's own (named
-//! `NAME-given`) on fresh trials of a study (its seed + 1 by default, so no tuning trial is
+//! `NAME-given`; a controller that was not tuned is left out, and the report says so) on fresh
+//! trials of a study (its seed + 1 by default, so no tuning trial is
 //! reused), every controller on every trial (paired), with `sweep`'s statistics: win rates
 //! with Wilson intervals, Wilcoxon signed-rank tests, bootstrap intervals. The folder
 //! `holdout/` is a study folder like `sweep`'s (journaled, resumable), on the idealised rig
@@ -78,8 +79,9 @@ pub fn plan(
     }))
 }
 
-/// The hold-out scenario: the tuned scenario plus the scenario's own version of each tuned
-/// controller, renamed `NAME-given`, and the study.
+/// The hold-out scenario: the tuned controllers of the tuned scenario (not the others: their
+/// gains are the scenario's, and under their plain names they would pass for tuned), the
+/// scenario's own version of each, renamed `NAME-given`, and the study.
 fn scenario_text(
     tuned: &str,
     original: &str,
@@ -98,6 +100,13 @@ fn scenario_text(
         .cloned()
         .unwrap_or_default();
     if let Some(Value::Array(cs)) = t.get_mut("controller") {
+        cs.retain(|c| {
+            let name = c
+                .get("name")
+                .and_then(Value::as_str)
+                .map_or_else(|| default_name(c), str::to_owned);
+            problems.iter().any(|p| p.name == name)
+        });
         for p in problems {
             let Some(i) = given.iter().position(|c| {
                 c.get("name").and_then(Value::as_str).map(str::to_owned) == Some(p.name.clone())
@@ -252,11 +261,22 @@ pub fn run(
         }
         results::write_atomic(&p, bytes).map_err(anyhow::Error::from)
     })?;
-    Ok(section(&summary::summarise(&study, &blocks), problems))
+    let untuned: Vec<&str> = scenario
+        .controllers
+        .iter()
+        .map(|c| c.name.as_str())
+        .filter(|n| problems.iter().all(|p| p.name != *n))
+        .collect();
+    Ok(section(
+        &summary::summarise(&study, &blocks),
+        problems,
+        &untuned,
+    ))
 }
 
-/// The hold-out's headline: tuned against given gains, and tuned against tuned.
-fn section(s: &summary::Summary, problems: &[Problem]) -> String {
+/// The hold-out's headline: tuned against given gains, and tuned against tuned; `untuned`:
+/// the scenario's controllers that were not tuned (and so not validated).
+fn section(s: &summary::Summary, problems: &[Problem], untuned: &[&str]) -> String {
     let tuned: Vec<&str> = problems.iter().map(|p| p.name.as_str()).collect();
     let mut out = String::new();
     let _ = writeln!(
@@ -264,6 +284,13 @@ fn section(s: &summary::Summary, problems: &[Problem]) -> String {
         "\n## Hold-out validation\n\n{} fresh trials of the study (seed {}), not used for tuning; every controller on every trial. `NAME-given` is the scenario's own gains. Full statistics in `holdout/summary.md`.\n",
         s.trials, s.seed
     );
+    if !untuned.is_empty() {
+        let _ = writeln!(
+            out,
+            "Not tuned, so not in the hold-out: {}.\n",
+            untuned.join(", ")
+        );
+    }
     let _ = writeln!(
         out,
         "| controller | joint | median RMS [deg] | 95 % RMS [deg] | mean RMS [deg] [95 % bootstrap CI] | failed |\n|---|---|---|---|---|---|"

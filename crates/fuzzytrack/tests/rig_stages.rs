@@ -829,3 +829,26 @@ fn rig_validation_names_joint_and_stage() {
     });
     assert_eq!(rig.validate(1e-3).unwrap_err().key, "joint[1].drive.gain");
 }
+
+/// The inverse of the noise-free sensor: a potentiometer of 0.033 V/deg read by an ideal ADC
+/// with a 4.5 mV offset and a 1 % gain error reads 10 deg where the joint is at
+/// (10 * 0.033 - 0.0045) / (1.01 * 0.033) = 9.7660 deg; the encoder and the exact
+/// sensor read the angle itself.
+#[test]
+fn unmeasure_undoes_the_offset_and_gain_error_of_a_noise_free_reading() {
+    let mut j = JointRigParams::paper(0.0045);
+    if let PositionSensor::Potentiometer { adc, .. } = &mut j.sensor {
+        adc.bits = 0;
+        adc.noise_rms = 0.0;
+        adc.gain_error = 0.01;
+    }
+    let q = j.unmeasure(10f64.to_radians());
+    close(q.to_degrees(), 0.3255 / 1.01 / 0.033, 1e-12);
+    close(j.measure(q, 0.0), 10f64.to_radians(), 1e-15);
+    j.sensor = PositionSensor::Encoder {
+        counts_per_rev: 4096.0,
+    };
+    assert_eq!(j.unmeasure(0.3), 0.3);
+    j.sensor = PositionSensor::Exact;
+    assert_eq!(j.unmeasure(-0.3), -0.3);
+}

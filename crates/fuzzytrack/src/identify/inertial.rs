@@ -62,7 +62,6 @@ use super::IdentifyError;
 use super::filter::{Butterworth, derivatives, filtfilt};
 use super::log::RunLog;
 use super::stats::{Uncertainty, estimate_holding_unidentifiable};
-use super::twin::unmeasure;
 use crate::model::{BaseParameters, Dynamics, InertialRegressor, Robot};
 use crate::rig::{ActuatorParams, FrictionModel, JointRigParams, RigParams};
 use crate::scenario::Scenario;
@@ -369,7 +368,7 @@ fn filtered(
     for i in 0..n {
         let q_true: Vec<f64> = log.q_meas[i]
             .iter()
-            .map(|&m| unmeasure(&scenario.rig.joints[i], m))
+            .map(|&m| scenario.rig.joints[i].unmeasure(m))
             .collect();
         let f = filtfilt(filter, &q_true);
         let (d1, d2) = derivatives(&f, dt);

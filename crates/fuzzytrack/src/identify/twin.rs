@@ -28,7 +28,6 @@ use super::IdentifyError;
 use super::log::RunLog;
 use super::playback::Playback;
 use crate::model::Robot;
-use crate::rig::{JointRigParams, PositionSensor};
 use crate::scenario::{Scenario, ScenarioError, expand};
 use crate::sim::{Channel, Outcome, Simulation};
 use crate::study::apply::{self, KeyPath, Step};
@@ -292,7 +291,7 @@ impl Twin {
         s.sim.duration = (span + 1e-6).ceil().max(0.0) * dt + dt;
         if self.initial == InitialMode::Log {
             for i in 0..self.dof {
-                s.initial.q[i] = unmeasure(&s.rig.joints[i], log.q_meas[i][0]);
+                s.initial.q[i] = s.rig.joints[i].unmeasure(log.q_meas[i][0]);
                 s.initial.qd[i] = 0.0;
             }
         }
@@ -362,18 +361,6 @@ fn interpolate(q: &[f64], x: f64) -> f64 {
     let k1 = (k0 + 1).min(last);
     let f = (x - k0 as f64).clamp(0.0, 1.0);
     q[k0] + f * (q[k1] - q[k0])
-}
-
-/// The true angle [rad] that `sensor` reads as `q_meas` [rad], without noise or quantisation.
-#[must_use]
-pub fn unmeasure(joint: &JointRigParams, q_meas: f64) -> f64 {
-    match &joint.sensor {
-        PositionSensor::Potentiometer { pot, adc } => {
-            let v_read = q_meas * pot.sensitivity;
-            (v_read - adc.offset) / ((1.0 + adc.gain_error) * pot.sensitivity)
-        }
-        PositionSensor::Encoder { .. } | PositionSensor::Exact => q_meas,
-    }
 }
 
 /// Sensor noise off and ADC quantisation off on every potentiometer channel.

@@ -305,6 +305,21 @@ impl JointRigParams {
         }
     }
 
+    /// The true angle [rad] that the sensor, without noise or quantisation, reads as `q_meas`
+    /// [rad]: the inverse of [`measure`](Self::measure) of a noise-free ideal ADC inside the
+    /// span (the offset and the gain error undone); `q_meas` itself for an encoder or exact
+    /// sensor.
+    #[must_use]
+    pub fn unmeasure(&self, q_meas: f64) -> f64 {
+        match &self.sensor {
+            PositionSensor::Potentiometer { pot, adc } => {
+                let v_read = q_meas * pot.sensitivity;
+                (v_read - adc.offset) / ((1.0 + adc.gain_error) * pot.sensitivity)
+            }
+            PositionSensor::Encoder { .. } | PositionSensor::Exact => q_meas,
+        }
+    }
+
     /// Whether the position sensor reads in counts (a potentiometer read by a quantising ADC,
     /// or an encoder).
     #[must_use]

@@ -3,21 +3,10 @@
 //! expected, never a Rust type name; defaults for absent hardware; `m_hat` as a number, a
 //! diagonal or rows; the built-ins listed; `scenario keys`.
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_fuzzytrack"));
-    c.env("NO_COLOR", "1").env_remove("FUZZYTRACK_MAX_MEMORY");
-    c
-}
-
-fn run(args: &[&str]) -> Output {
-    bin().args(args).output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{bin, run, stderr};
 
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
@@ -258,6 +247,217 @@ fn every_rule_of_every_stage_and_section_is_reported_at_once() {
         "exactly these problems, each once:\n{err}"
     );
     assert!(!err.contains("f64") && !err.contains("struct"), "{err}");
+}
+
+/// `[[study.param]]` and `[[tune.param]]` tables are checked with the rest of the file, by
+/// `scenario check` as by every command: an unknown `dist`, bounds the wrong way round, an
+/// unknown key, a non-finite value, two broken rules in one table, a key path that names no
+/// key of the scenario; a `[tune]` setting out of range, a controller, a gain and a joint the
+/// scenario does not have. All of them in one report, with the problems of the file's keys
+/// elsewhere (a misspelt `[metrics]` key), each with its key and line.
+#[test]
+fn study_and_tune_params_are_checked_with_the_rest_of_the_file() {
+    let robustness = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../scenarios/robustness.toml"
+    ))
+    .unwrap();
+    let text = robustness.replacen("# window_end = 10.0 ", "window_ned = 10.0 ", 1)
+        + r#"
+[[study.param]]
+key = "robot.payload"
+name = "p10"
+dist = "uniformm"
+
+[[study.param]]
+key = "robot.payload"
+name = "p11"
+dist = "uniform"
+low = 2.0
+high = 1.0
+
+[[study.param]]
+key = "robot.payload"
+name = "p12"
+dist = "uniform"
+low = 0.0
+high = 1.0
+hihg = 2.0
+
+[[study.param]]
+key = "robot.payload"
+name = "p13"
+dist = "normal"
+mean = 0.1
+sd = nan
+
+[[study.param]]
+key = "rig.all.friction.coulombb"
+name = "p14"
+dist = "uniform"
+low = 0.0
+high = 1.0
+
+[[study.param]]
+key = "robot.payload"
+name = "p15"
+dist = "lognormal"
+median = -1.0
+sigma = 0.0
+
+[[study.param]]
+key = ["robot.mass[0]", "controller[0].kp[5]"]
+name = "p16"
+apply = "scale"
+dist = "uniform"
+low = 0.5
+high = 2.0
+
+[tune]
+span_decades = -1.0
+
+[[tune.param]]
+controller = "PDX"
+key = "kp"
+low = 1.0
+high = 10.0
+
+[[tune.param]]
+kind = "pd"
+key = "kq"
+low = 1.0
+high = 10.0
+
+[[tune.param]]
+controller = "FLC"
+key = "a_u"
+low = 10.0
+high = 1.0
+
+[[tune.param]]
+controller = "FLC"
+key = "a_ep"
+low = 1.0
+hgh = 10.0
+
+[[tune.param]]
+controller = "SMC"
+key = "k[3]"
+low = 1.0
+high = inf
+"#;
+    let o = check(&text);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    // The line (1-based) of the `nth` line of the appended text that starts with `start`.
+    let line_after = |start: &str, nth: usize| {
+        let skip = robustness.lines().count();
+        text.lines()
+            .enumerate()
+            .skip(skip)
+            .filter(|(_, l)| l.starts_with(start))
+            .nth(nth)
+            .map(|(i, _)| i + 1)
+            .unwrap_or_else(|| panic!("{start} #{nth}"))
+    };
+    let expected = [
+        (
+            "metrics.window_ned: unknown key (did you mean `window_end`?)".to_owned(),
+            line_of(&text, "window_ned"),
+        ),
+        (
+            "study.param[10].dist: unknown dist \"uniformm\": expected one of".to_owned(),
+            line_after("dist = \"uniformm\"", 0),
+        ),
+        (
+            "study.param[11].high = 1: must be above low (2)".to_owned(),
+            line_after("high = 1.0", 0),
+        ),
+        (
+            "study.param[12].hihg: unknown key (did you mean `high`?)".to_owned(),
+            line_after("hihg", 0),
+        ),
+        (
+            "study.param[13].sd: NaN is not a finite number".to_owned(),
+            line_after("sd = nan", 0),
+        ),
+        (
+            "study.param[14].key = \"rig.all.friction.coulombb\": names no key of the scenario"
+                .to_owned(),
+            line_after("key = \"rig.all.friction.coulombb\"", 0),
+        ),
+        (
+            "study.param[15].median = -1: must be positive".to_owned(),
+            line_after("median", 0),
+        ),
+        (
+            "study.param[15].sigma = 0: must be positive".to_owned(),
+            line_after("sigma", 0),
+        ),
+        (
+            "study.param[16].key[1] = \"controller[0].kp[5]\": index out of range (the list has 2 entries)"
+                .to_owned(),
+            line_after("key = [\"robot.mass[0]\"", 0),
+        ),
+        (
+            "tune.span_decades = -1: must be positive".to_owned(),
+            line_after("span_decades", 0),
+        ),
+        (
+            "tune.param[0].controller: no controller named \"PDX\" in the scenario (controllers: PD, FLC, CTC, SMC)"
+                .to_owned(),
+            line_after("controller = \"PDX\"", 0),
+        ),
+        (
+            "tune.param[1].key: \"kq\" is not a tunable gain of PD (pd); its gains are kp, kd"
+                .to_owned(),
+            line_after("key = \"kq\"", 0),
+        ),
+        (
+            "tune.param[2]: low = 10 must be below high = 1".to_owned(),
+            line_after("[[tune.param]]", 2),
+        ),
+        (
+            "tune.param[3].hgh: unknown key (did you mean `high`?)".to_owned(),
+            line_after("hgh", 0),
+        ),
+        (
+            "tune.param[4].high: inf is not a finite number".to_owned(),
+            line_after("high = inf", 0),
+        ),
+    ];
+    for (problem, line) in &expected {
+        let l = err
+            .lines()
+            .find(|l| l.contains(problem.as_str()))
+            .unwrap_or_else(|| panic!("{problem} is not reported:\n{err}"));
+        assert!(
+            l.contains(&format!("(line {line}, column")),
+            "{problem}: {l}"
+        );
+    }
+    assert!(
+        err.contains(&format!("{} problems:", expected.len())),
+        "exactly these problems, each once:\n{err}"
+    );
+    // The same problems stop every command before it runs.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("mine.toml");
+    std::fs::write(&f, &text).unwrap();
+    for args in [
+        &["sweep", "mine.toml", "--trials", "2", "--out", "x"][..],
+        &["tune", "mine.toml", "--all", "--budget", "4", "--out", "y"][..],
+        &["compare", "mine.toml", "--no-files"][..],
+    ] {
+        let o = bin().args(args).current_dir(dir.path()).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            stderr(&o).contains(&format!("{} problems:", expected.len())),
+            "{args:?}: {}",
+            stderr(&o)
+        );
+    }
+    assert!(!dir.path().join("x").exists() && !dir.path().join("y").exists());
 }
 
 /// The README's two examples of `scenario check` are its output, word for word, for the

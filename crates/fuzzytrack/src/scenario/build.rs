@@ -668,6 +668,19 @@ fn model_source(
     Ok(model)
 }
 
+/// The name of a controller of kind `kind` that has no `name`.
+pub(super) fn default_name(kind: &str) -> &'static str {
+    match kind {
+        "pd" => "PD",
+        "flc" => "FLC",
+        "fis" => "FIS",
+        "pd_gravity" => "PD+G",
+        "ctc" => "CTC",
+        "smc" => "SMC",
+        _ => "",
+    }
+}
+
 /// Every controller, or every controller's first error.
 pub(super) fn controllers(
     cs: &[ControllerSection],
@@ -690,7 +703,7 @@ pub(super) fn controllers(
         let built = (|| -> Result<(String, ControllerSpec), ParamError> {
             Ok(match c {
                 ControllerSection::Pd { name, kp, kd } => (
-                    name.clone().unwrap_or_else(|| "PD".into()),
+                    name.clone().unwrap_or_else(|| default_name("pd").into()),
                     ControllerSpec::Pd(PdGains {
                         kp: pj("kp", kp)?,
                         kd: pj("kd", kd)?,
@@ -702,7 +715,7 @@ pub(super) fn controllers(
                     a_ep,
                     a_ev,
                 } => (
-                    name.clone().unwrap_or_else(|| "FLC".into()),
+                    name.clone().unwrap_or_else(|| default_name("flc").into()),
                     ControllerSpec::Flc(FlcGains {
                         a_u: pj("a_u", a_u)?,
                         a_ep: pj("a_ep", a_ep)?,
@@ -717,7 +730,7 @@ pub(super) fn controllers(
                     output_scale,
                     output_sign,
                 } => (
-                    name.clone().unwrap_or_else(|| "FIS".into()),
+                    name.clone().unwrap_or_else(|| default_name("fis").into()),
                     ControllerSpec::Fis(
                         load_fis(file, base)?,
                         FuzzyPdGains {
@@ -746,7 +759,8 @@ pub(super) fn controllers(
                     kd,
                     model,
                 } => (
-                    name.clone().unwrap_or_else(|| "PD+G".into()),
+                    name.clone()
+                        .unwrap_or_else(|| default_name("pd_gravity").into()),
                     ControllerSpec::PdGravity(
                         PdGains {
                             kp: pj("kp", kp)?,
@@ -761,7 +775,7 @@ pub(super) fn controllers(
                     kv,
                     model,
                 } => (
-                    name.clone().unwrap_or_else(|| "CTC".into()),
+                    name.clone().unwrap_or_else(|| default_name("ctc").into()),
                     ControllerSpec::Ctc(
                         CtcGains {
                             kp: pj("kp", kp)?,
@@ -787,7 +801,7 @@ pub(super) fn controllers(
                         k: pj("k", k)?,
                         boundary_layer: pj("boundary_layer", boundary_layer)?,
                     };
-                    let name = name.clone().unwrap_or_else(|| "SMC".into());
+                    let name = name.clone().unwrap_or_else(|| default_name("smc").into());
                     match estimate.as_str() {
                         "constant" => {
                             let (Some(m), Some(h)) = (m_hat, h_hat) else {

@@ -166,6 +166,13 @@ fn value(path: &str, k: &Key, v: &Value, out: &mut Vec<Problem>) {
         Ty::Strings if !v.as_array().is_some_and(|a| a.iter().all(Value::is_str)) => {
             wrong(out);
         }
+        Ty::KeyPaths
+            if !(v.is_str()
+                || v.as_array()
+                    .is_some_and(|a| !a.is_empty() && a.iter().all(Value::is_str))) =>
+        {
+            wrong(out);
+        }
         Ty::Limit if !(is_number(v) || v.as_str() == Some("none")) => wrong(out),
         Ty::Matrix => {
             let rows = v
@@ -182,7 +189,7 @@ fn value(path: &str, k: &Key, v: &Value, out: &mut Vec<Problem>) {
         },
         Ty::Table(id) => {
             let sec = keys::section(id).expect("every Ty::Table names a section");
-            let array = matches!(k.name, "controller" | "joint");
+            let array = matches!(k.name, "controller" | "joint" | "param");
             match (v, array) {
                 (Value::Table(t), false) => table(t, sec, path, out),
                 (Value::Array(a), true) if a.iter().all(Value::is_table) => {
@@ -196,10 +203,10 @@ fn value(path: &str, k: &Key, v: &Value, out: &mut Vec<Problem>) {
                     path,
                     format!(
                         "expected an array of tables ([[{path}]], one per {}), found {}",
-                        if k.name == "joint" {
-                            "joint"
-                        } else {
-                            "controller"
+                        match k.name {
+                            "joint" => "joint",
+                            "controller" => "controller",
+                            _ => "parameter",
                         },
                         found(v)
                     ),
@@ -264,8 +271,12 @@ pub fn table(t: &Table, sec: &Section, prefix: &str, out: &mut Vec<Problem>) {
                 // The table by its last name: the merged path of a per-joint table is not
                 // the one the user wrote.
                 // A table the user writes where it is checked goes by its whole path.
-                let last = if prefix == sec.path {
-                    prefix
+                let unindexed = prefix
+                    .strip_suffix(']')
+                    .and_then(|p| p.rsplit_once('['))
+                    .map_or(prefix, |(p, _)| p);
+                let last = if prefix == sec.path || unindexed == sec.path {
+                    sec.path
                 } else {
                     prefix.rsplit('.').next().unwrap_or(prefix)
                 };

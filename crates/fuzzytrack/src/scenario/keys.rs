@@ -35,6 +35,8 @@ pub enum Ty {
     Model,
     /// A list of strings.
     Strings,
+    /// A key path of the scenario, or a list of them.
+    KeyPaths,
     /// Anything: read and checked by its own parser (a `[[study.param]]` list, say).
     Any,
 }
@@ -59,6 +61,7 @@ impl Ty {
             Self::List(n) => format!("a list of {n} numbers"),
             Self::Numbers => "a list of numbers".into(),
             Self::Strings => "a list of strings".into(),
+            Self::KeyPaths => "a key path (a string), or a list of them".into(),
             Self::Limit => "a positive number or \"none\"".into(),
             Self::Matrix => {
                 "a number (times the identity), a list (the diagonal) or a list of rows".into()

@@ -240,8 +240,9 @@ impl Scenario {
         origin: &str,
         base: Option<&Path>,
     ) -> Result<Self, ScenarioError> {
-        let mut s =
-            Self::from_table(parse(text, origin)?, origin, base).map_err(|e| located(e, text))?;
+        let raw = parse(text, origin)?;
+        let loaded = Self::from_table(raw.clone(), origin, base);
+        let mut s = with_study_tune(loaded, &raw, origin, base).map_err(|e| located(e, text))?;
         s.source = text.to_owned();
         Ok(s)
     }
@@ -424,6 +425,72 @@ impl Scenario {
         );
         s
     }
+}
+
+/// `loaded` (the scenario of the file `raw`) with the problems of its `[study]` and `[tune]`
+/// sections that only their parsers see ([`study_tune::problems`]): every command that loads
+/// a file refuses them up front, with the rest of the file's problems.
+fn with_study_tune(
+    loaded: Result<Scenario, ScenarioError>,
+    raw: &toml::Table,
+    origin: &str,
+    base: Option<&Path>,
+) -> Result<Scenario, ScenarioError> {
+    let known: Vec<String> = match &loaded {
+        Ok(_) => Vec::new(),
+        Err(ScenarioError::Problems { problems, .. }) => {
+            problems.iter().map(|p| p.key.clone()).collect()
+        }
+        Err(_) => return loaded,
+    };
+    // The paths and controllers are checked against the expanded table when the robot and
+    // the per-joint sections can be built, whatever else is wrong.
+    let mut table = raw.clone();
+    let (robot, _) = prepare_all(&mut table, base);
+    let robot = robot.filter(|r| {
+        ["rig", "trajectory"].iter().all(|s| {
+            table
+                .get(*s)
+                .and_then(|t| t.get("joint"))
+                .and_then(toml::Value::as_array)
+                .is_some_and(|j| j.len() == r.dof() && j.iter().all(toml::Value::is_table))
+        })
+    });
+    let controllers: Vec<(String, String)> = table
+        .get("controller")
+        .and_then(toml::Value::as_array)
+        .map(|cs| {
+            cs.iter()
+                .map(|c| {
+                    let kind = c.get("kind").and_then(toml::Value::as_str).unwrap_or("");
+                    let name = c
+                        .get("name")
+                        .and_then(toml::Value::as_str)
+                        .unwrap_or_else(|| build::default_name(kind));
+                    (name.to_owned(), kind.to_owned())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let scenario = robot.map(|r| study_tune::Expanded {
+        table: &table,
+        controllers: &controllers,
+        dof: r.dof(),
+    });
+    let found = study_tune::problems(raw, &known, scenario);
+    if found.is_empty() {
+        return loaded;
+    }
+    let mut problems = match loaded {
+        Err(ScenarioError::Problems { problems, .. }) => problems,
+        _ => Vec::new(),
+    };
+    problems.extend(found);
+    check::dedupe(&mut problems);
+    Err(ScenarioError::Problems {
+        origin: origin.to_owned(),
+        problems,
+    })
 }
 
 /// The value of `r`, or `None` with each of its errors handed to `broken`.

@@ -4,7 +4,155 @@
 //! plain keys of `[study]` and `[tune]`; each `[[study.param]]` and `[[tune.param]]` table is
 //! checked by its parser, which names the key path.
 
-use super::keys::{Key, Kind, Section, Ty, opt, req};
+use toml::{Table, Value};
+
+use super::check::Problem;
+use super::keys::{self, Key, Kind, Section, Ty, opt, req};
+use crate::study::apply::{self, render};
+use crate::study::spec::parse_param;
+use crate::study::{Apply, ParamSpec, StudySpec};
+use crate::tune::spec::{TuneSection, override_problems};
+
+/// A scenario file as the study and tune parameters see it.
+#[derive(Debug, Clone, Copy)]
+pub struct Expanded<'a> {
+    /// The table with `rig` and `trajectory` expanded to one table per joint.
+    pub table: &'a Table,
+    /// The controllers' names and kinds, in file order.
+    pub controllers: &'a [(String, String)],
+    /// The robot's joint count.
+    pub dof: usize,
+}
+
+/// Every problem of the `[study]` and `[tune]` sections of the file `raw` (as written) that
+/// the key table cannot see: the rules of their parsers, each `[[study.param]]` key path
+/// against the keys of the scenario, each `[[tune.param]]` against its controllers, gains
+/// and joints. `known`: the keys of the problems already found (a table or key the key table
+/// found wrong is not reported again by its parser). `scenario`: the file's expanded table,
+/// its controllers (name, kind) and its joint count, when they can be built.
+#[must_use]
+pub fn problems(raw: &Table, known: &[String], scenario: Option<Expanded<'_>>) -> Vec<Problem> {
+    let mut out = Vec::new();
+    if let Some(Value::Table(study)) = raw.get("study") {
+        if let Err(es) = StudySpec::parse_all(study) {
+            out.extend(es.into_iter().map(|e| match e {
+                crate::study::StudyError::Spec { key, message } => problem(key, message),
+                e => Problem::new("study", e.to_string()),
+            }));
+        }
+        // The key paths of every parameter that can be read, whatever else is wrong.
+        if let Some(Expanded { table, dof, .. }) = scenario
+            && let Some(Value::Array(params)) = study.get("param")
+        {
+            for (i, p) in params.iter().enumerate() {
+                if let Some(Ok(p)) = p
+                    .as_table()
+                    .map(|p| parse_param(p, &format!("study.param[{i}]")))
+                {
+                    out.extend(paths(i, &p, table, dof));
+                }
+            }
+        }
+    }
+    if let Some(Value::Table(tune)) = raw.get("tune") {
+        let (section, es) = TuneSection::read(Some(tune));
+        out.extend(es.into_iter().map(|e| problem(e.key, e.message)));
+        if let Some(Expanded {
+            controllers, dof, ..
+        }) = scenario
+        {
+            out.extend(
+                override_problems(&section.params, controllers, dof)
+                    .into_iter()
+                    .map(|e| problem(e.key, e.message)),
+            );
+        }
+    }
+    let known: Vec<&str> = known.iter().map(|k| scope(k)).collect();
+    out.retain(|p| !known.contains(&scope(&p.key)));
+    out
+}
+
+/// What a problem at `key` is about: its `[[study.param]]` or `[[tune.param]]` table, or the
+/// key itself.
+fn scope(key: &str) -> &str {
+    for table in ["study.param[", "tune.param["] {
+        if let Some(rest) = key.strip_prefix(table)
+            && let Some(end) = rest.find(']')
+        {
+            return &key[..table.len() + end + 1];
+        }
+    }
+    key
+}
+
+/// A parser's message as a problem: `VALUE: rule` as a broken rule, else as it is.
+fn problem(key: String, message: String) -> Problem {
+    match message.split_once(": ") {
+        Some((value, rule))
+            if value.parse::<f64>().is_ok()
+                || (value.len() > 1 && value.starts_with('"') && value.ends_with('"')) =>
+        {
+            Problem::rule(key, value, rule)
+        }
+        _ => Problem::new(key, message),
+    }
+}
+
+/// Every key path of `p` (`[[study.param]]` number `i`) that names no key of the scenario
+/// `table` (expanded) or no joint of its `dof`, or (to scale or offset) no number: the path
+/// is applied to a copy of the table, keeping its value.
+fn paths(i: usize, p: &ParamSpec, table: &Table, dof: usize) -> Vec<Problem> {
+    let mut out = Vec::new();
+    {
+        for (j, path) in p.paths.iter().enumerate() {
+            let key = if p.paths.len() > 1 {
+                format!("study.param[{i}].key[{j}]")
+            } else {
+                format!("study.param[{i}].key")
+            };
+            let written = format!("\"{path}\"");
+            let targets = path.targets(table);
+            if targets.is_empty() {
+                out.push(Problem::rule(key, written, "names no joint"));
+                continue;
+            }
+            let wrong = targets.iter().find_map(|target| {
+                if keys::find(table, &render(target)).is_none() {
+                    return Some(
+                        "names no key of the scenario (`fuzzytrack scenario keys` lists them)"
+                            .to_owned(),
+                    );
+                }
+                let mut copy = table.clone();
+                let mut keep = |old: Option<&Value>| -> Result<Value, String> {
+                    match (old, p.apply) {
+                        (Some(v), Apply::Set) => Ok(v.clone()),
+                        (None, Apply::Set) => Ok(Value::Float(1.0)),
+                        (None, _) => Err(
+                            "has no nominal value to scale or offset (set it in the scenario)"
+                                .into(),
+                        ),
+                        (Some(v), _) => apply::as_number(v)
+                            .map(|_| v.clone())
+                            .ok_or_else(|| format!("holds {}, not a number", v.type_str())),
+                    }
+                };
+                apply::update(&mut copy, target, dof, &mut keep)
+                    .err()
+                    .map(|m| {
+                        // The path as written is said already.
+                        m.strip_prefix(&format!("{path}: "))
+                            .map_or_else(|| m.clone(), str::to_owned)
+                    })
+            });
+            if let Some(m) = wrong {
+                out.push(Problem::rule(key, written, m));
+            }
+        }
+    }
+    out
+}
 
 /// `[study]` in the key table.
 pub const STUDY_KEYS: Section = Section {
@@ -76,7 +224,7 @@ pub const STUDY_KEYS: Section = Section {
         ),
         req(
             "param",
-            Ty::Any,
+            Ty::Table("study.param"),
             "",
             "the uncertain parameters, one [[study.param]] table each (keys: [study.param])",
         ),
@@ -182,7 +330,7 @@ pub const STUDY_PARAM_KEYS: Section = Section {
     keys: &[
         req(
             "key",
-            Ty::Str,
+            Ty::KeyPaths,
             "",
             "key path, e.g. \"rig.all.friction.coulomb\" (or a list of them, each gets the same draw)",
         ),
@@ -227,7 +375,7 @@ pub const TUNE_KEYS: Section = Section {
         ),
         opt(
             "param",
-            Ty::Any,
+            Ty::Table("tune.param"),
             "",
             "none (the default ranges)",
             "range overrides, one [[tune.param]] table each (keys: [tune.param])",

@@ -306,26 +306,36 @@ fn opt_count(t: &Table, at: &str, name: &str, min: i64) -> Result<Option<usize>,
     }
 }
 
-fn check_keys(t: &Table, at: &str, allowed: &[&str]) -> Result<(), StudyError> {
-    for k in t.keys() {
-        if !allowed.contains(&k.as_str()) {
-            return Err(bad(
+/// Every key of `t` (at `at`) that is not one of `allowed`.
+fn unknown_keys(t: &Table, at: &str, allowed: &[&str]) -> Vec<StudyError> {
+    t.keys()
+        .filter(|k| !allowed.contains(&k.as_str()))
+        .map(|k| {
+            bad(
                 format!("{at}.{k}"),
                 format!("unknown key (expected one of: {})", allowed.join(", ")),
-            ));
-        }
-    }
-    Ok(())
+            )
+        })
+        .collect()
 }
 
 impl StudySpec {
     /// Reads the raw `[study]` table.
     ///
     /// # Errors
-    /// [`StudyError::Spec`] naming the key path.
+    /// [`StudyError::Spec`] naming the key path: the first of [`StudySpec::parse_all`]'s.
     pub fn parse(t: &Table) -> Result<Self, StudyError> {
+        Self::parse_all(t).map_err(|mut es| es.swap_remove(0))
+    }
+
+    /// Reads the raw `[study]` table, or says every problem it has: of its own keys and of
+    /// every `[[study.param]]` table.
+    ///
+    /// # Errors
+    /// Every problem, each a [`StudyError::Spec`] naming the key path; never empty.
+    pub fn parse_all(t: &Table) -> Result<Self, Vec<StudyError>> {
         let at = "study";
-        check_keys(
+        let mut errs = Collect(unknown_keys(
             t,
             at,
             &[
@@ -340,63 +350,80 @@ impl StudySpec {
                 "bootstrap",
                 "param",
             ],
-        )?;
+        ));
         let seed = match t.get("seed") {
             Some(Value::Integer(i)) if *i >= 0 => *i as u64,
-            Some(v) => {
-                return Err(bad(
+            Some(v) => errs.push(
+                0,
+                bad(
                     "study.seed",
                     format!("must be a non-negative integer, not {v}"),
-                ));
-            }
-            None => {
-                return Err(bad(
+                ),
+            ),
+            None => errs.push(
+                0,
+                bad(
                     "study.seed",
                     "missing: every study names its master seed, so that it can be repeated",
-                ));
-            }
+                ),
+            ),
         };
-        let sampling = match opt_str(t, at, "sampling")?.unwrap_or("random") {
+        let sampling = match errs
+            .or(opt_str(t, at, "sampling"), None)
+            .unwrap_or("random")
+        {
             "random" => Sampling::Random,
             "lhs" => Sampling::Lhs,
             "grid" => Sampling::Grid,
-            other => {
-                return Err(bad(
+            other => errs.push(
+                Sampling::Random,
+                bad(
                     "study.sampling",
                     format!("\"{other}\": must be \"random\", \"lhs\" or \"grid\""),
-                ));
-            }
+                ),
+            ),
         };
-        let trials = opt_count(t, at, "trials", 1)?;
+        let trials = errs.or(opt_count(t, at, "trials", 1), None);
         if sampling == Sampling::Grid && trials.is_some() {
-            return Err(bad(
-                "study.trials",
-                "a grid study has one trial per grid point and repeat; remove `trials`",
-            ));
+            errs.push(
+                (),
+                bad(
+                    "study.trials",
+                    "a grid study has one trial per grid point and repeat; remove `trials`",
+                ),
+            );
         }
-        let repeats = opt_count(t, at, "repeats", 1)?;
+        let repeats = errs.or(opt_count(t, at, "repeats", 1), None);
         if sampling != Sampling::Grid && repeats.is_some() {
-            return Err(bad("study.repeats", "only a grid study has repeats"));
+            errs.push((), bad("study.repeats", "only a grid study has repeats"));
         }
-        let noise = match opt_str(t, at, "noise")?.unwrap_or("per_trial") {
+        let noise = match errs
+            .or(opt_str(t, at, "noise"), None)
+            .unwrap_or("per_trial")
+        {
             "per_trial" => NoiseSeed::PerTrial,
             "fixed" => NoiseSeed::Fixed,
-            other => {
-                return Err(bad(
+            other => errs.push(
+                NoiseSeed::PerTrial,
+                bad(
                     "study.noise",
                     format!("\"{other}\": must be \"per_trial\" or \"fixed\""),
-                ));
-            }
+                ),
+            ),
         };
-        let controller_model = match opt_str(t, at, "controller_model")?.unwrap_or("nominal") {
+        let controller_model = match errs
+            .or(opt_str(t, at, "controller_model"), None)
+            .unwrap_or("nominal")
+        {
             "nominal" => ControllerModel::Nominal,
             "truth" => ControllerModel::Truth,
-            other => {
-                return Err(bad(
+            other => errs.push(
+                ControllerModel::Nominal,
+                bad(
                     "study.controller_model",
                     format!("\"{other}\": must be \"nominal\" or \"truth\""),
-                ));
-            }
+                ),
+            ),
         };
         let threshold = |name: &str| -> Result<Option<f64>, StudyError> {
             match opt_number(t, at, name)? {
@@ -408,50 +435,66 @@ impl StudySpec {
                 None => Ok(None),
             }
         };
-        let failure_rms = threshold("failure_rms_deg")?;
-        let failure_max = threshold("failure_max_deg")?;
-        let bootstrap = opt_count(t, at, "bootstrap", 100)?.unwrap_or(2000);
-        let params = match t.get("param") {
-            None => {
-                return Err(bad(
-                    "study.param",
-                    "missing: give at least one [[study.param]]",
-                ));
-            }
+        let failure_rms = errs.or(threshold("failure_rms_deg"), None);
+        let failure_max = errs.or(threshold("failure_max_deg"), None);
+        let bootstrap = errs
+            .or(opt_count(t, at, "bootstrap", 100), None)
+            .unwrap_or(2000);
+        let params: Vec<ParamSpec> = match t.get("param") {
+            None => errs.push(
+                Vec::new(),
+                bad("study.param", "missing: give at least one [[study.param]]"),
+            ),
             Some(Value::Array(a)) if !a.is_empty() => a
                 .iter()
                 .enumerate()
-                .map(|(i, v)| {
+                .filter_map(|(i, v)| {
                     let at = format!("study.param[{i}]");
                     match v {
-                        Value::Table(p) => parse_param(p, &at),
-                        _ => Err(bad(at, "must be a table ([[study.param]])")),
+                        Value::Table(p) => match parse_param(p, &at) {
+                            Ok(p) => Some(p),
+                            Err(es) => {
+                                errs.0.extend(es);
+                                None
+                            }
+                        },
+                        _ => errs.push(None, bad(at, "must be a table ([[study.param]])")),
                     }
                 })
-                .collect::<Result<Vec<_>, _>>()?,
-            Some(_) => {
-                return Err(bad(
+                .collect(),
+            Some(_) => errs.push(
+                Vec::new(),
+                bad(
                     "study.param",
                     "must be a non-empty array of tables ([[study.param]])",
-                ));
-            }
+                ),
+            ),
         };
         for (i, p) in params.iter().enumerate() {
             if let Some(j) = params[..i].iter().position(|q| q.label == p.label) {
-                return Err(bad(
-                    format!("study.param[{i}].name"),
-                    format!(
-                        "\"{}\" already names study.param[{j}]; give each parameter a distinct name",
-                        p.label
+                errs.push(
+                    (),
+                    bad(
+                        format!("study.param[{i}].name"),
+                        format!(
+                            "\"{}\" already names study.param[{j}]; give each parameter a distinct name",
+                            p.label
+                        ),
                     ),
-                ));
+                );
             }
             if sampling == Sampling::Grid && p.dist.discrete_len().is_none() {
-                return Err(bad(
-                    format!("study.param[{i}].dist"),
-                    "a grid study steps each parameter over its points: use dist = \"grid\" or \"choice\"",
-                ));
+                errs.push(
+                    (),
+                    bad(
+                        format!("study.param[{i}].dist"),
+                        "a grid study steps each parameter over its points: use dist = \"grid\" or \"choice\"",
+                    ),
+                );
             }
+        }
+        if !errs.0.is_empty() {
+            return Err(errs.0);
         }
         Ok(Self {
             seed,
@@ -468,253 +511,338 @@ impl StudySpec {
     }
 }
 
-fn parse_param(p: &Table, at: &str) -> Result<ParamSpec, StudyError> {
+/// The problems found so far.
+struct Collect(Vec<StudyError>);
+
+impl Collect {
+    /// Keeps `e` and goes on with `instead`.
+    fn push<T>(&mut self, instead: T, e: StudyError) -> T {
+        self.0.push(e);
+        instead
+    }
+
+    /// The value of `r`, or `instead` with its error kept.
+    fn or<T>(&mut self, r: Result<T, StudyError>, instead: T) -> T {
+        r.unwrap_or_else(|e| self.push(instead, e))
+    }
+}
+
+/// One `[[study.param]]` table (at key path `at`), or every problem it has (its keys, its
+/// distribution, its name), each naming its key path.
+///
+/// # Errors
+/// Every problem, each a [`StudyError::Spec`]; never empty.
+pub fn parse_param(p: &Table, at: &str) -> Result<ParamSpec, Vec<StudyError>> {
+    let mut errs = Collect(Vec::new());
     let keys: Vec<String> = match p.get("key") {
         Some(Value::String(k)) => vec![k.clone()],
-        Some(Value::Array(a)) if !a.is_empty() => a
+        Some(Value::Array(a)) if !a.is_empty() && a.iter().all(Value::is_str) => a
             .iter()
-            .map(|v| {
-                v.as_str()
-                    .map(str::to_owned)
-                    .ok_or_else(|| bad(format!("{at}.key"), "must be a key path or a list of them"))
-            })
-            .collect::<Result<_, _>>()?,
-        Some(_) => {
-            return Err(bad(
-                format!("{at}.key"),
-                "must be a key path or a list of them",
-            ));
-        }
-        None => {
-            return Err(bad(
+            .filter_map(|v| v.as_str().map(str::to_owned))
+            .collect(),
+        Some(_) => errs.push(
+            Vec::new(),
+            bad(format!("{at}.key"), "must be a key path or a list of them"),
+        ),
+        None => errs.push(
+            Vec::new(),
+            bad(
                 format!("{at}.key"),
                 "missing: the key path of the parameter",
-            ));
-        }
+            ),
+        ),
     };
-    let paths = keys
+    let paths: Vec<KeyPath> = keys
         .iter()
         .enumerate()
-        .map(|(i, k)| {
-            KeyPath::parse(k).map_err(|m| {
+        .filter_map(|(i, k)| match KeyPath::parse(k) {
+            Ok(path) => Some(path),
+            Err(m) => {
                 let at_key = if keys.len() > 1 {
                     format!("{at}.key[{i}]")
                 } else {
                     format!("{at}.key")
                 };
-                bad(at_key, format!("\"{k}\": {m}"))
-            })
+                errs.push(None, bad(at_key, format!("\"{k}\": {m}")))
+            }
         })
-        .collect::<Result<Vec<_>, _>>()?;
+        .collect();
     let key = keys.join(" + ");
-    let apply = match opt_str(p, at, "apply")?.unwrap_or("set") {
+    let apply = match errs.or(opt_str(p, at, "apply"), None).unwrap_or("set") {
         "set" => Apply::Set,
         "scale" => Apply::Scale,
         "add" => Apply::Add,
-        other => {
-            return Err(bad(
+        other => errs.push(
+            Apply::Set,
+            bad(
                 format!("{at}.apply"),
                 format!("\"{other}\": must be \"set\", \"scale\" or \"add\""),
-            ));
-        }
+            ),
+        ),
     };
-    let dist_name = opt_str(p, at, "dist")?.ok_or_else(|| {
-        bad(
-            format!("{at}.dist"),
-            "missing: uniform, normal, lognormal, choice or grid",
-        )
-    })?;
+    let dist = match errs.or(opt_str(p, at, "dist"), None) {
+        Some(name) => dist(p, at, name, apply)
+            .map_err(|es| errs.0.extend(es))
+            .ok(),
+        None => errs.push(
+            None,
+            bad(
+                format!("{at}.dist"),
+                "missing: uniform, normal, lognormal, choice or grid",
+            ),
+        ),
+    };
+    let label = match errs.or(opt_str(p, at, "name"), None) {
+        Some(n) if n.is_empty() || n.contains([',', '"', '\n']) => errs.push(
+            String::new(),
+            bad(
+                format!("{at}.name"),
+                format!("\"{n}\": must be non-empty, without commas or quotes"),
+            ),
+        ),
+        Some(n) => n.to_owned(),
+        None => keys.first().cloned().unwrap_or_default(),
+    };
+    match dist {
+        Some(dist) if errs.0.is_empty() => Ok(ParamSpec {
+            key,
+            paths,
+            apply,
+            dist,
+            label,
+        }),
+        _ => Err(errs.0),
+    }
+}
+
+/// The distribution `dist_name` of the `[[study.param]]` table `p` at `at`, or every problem
+/// of its keys.
+fn dist(p: &Table, at: &str, dist_name: &str, apply: Apply) -> Result<Dist, Vec<StudyError>> {
+    let mut errs = Collect(Vec::new());
     let common = ["key", "apply", "dist", "name"];
-    let allow = |extra: &[&str]| -> Result<(), StudyError> {
+    let allow = |extra: &[&str], errs: &mut Collect| {
         let all: Vec<&str> = common.iter().chain(extra).copied().collect();
-        check_keys(p, at, &all)
+        errs.0.extend(unknown_keys(p, at, &all));
     };
     let k = |name: &str| format!("{at}.{name}");
     let dist = match dist_name {
         "uniform" => {
-            allow(&["low", "high"])?;
-            let low = req_number(p, at, "low", "uniform needs low and high")?;
-            let high = req_number(p, at, "high", "uniform needs low and high")?;
-            if low >= high {
-                return Err(bad(k("high"), format!("{high}: must be above low ({low})")));
+            allow(&["low", "high"], &mut errs);
+            let low = errs.or(
+                req_number(p, at, "low", "uniform needs low and high").map(Some),
+                None,
+            );
+            let high = errs.or(
+                req_number(p, at, "high", "uniform needs low and high").map(Some),
+                None,
+            );
+            match (low, high) {
+                (Some(low), Some(high)) if low >= high => errs.push(
+                    None,
+                    bad(k("high"), format!("{high}: must be above low ({low})")),
+                ),
+                (Some(low), Some(high)) => Some(Dist::Uniform { low, high }),
+                _ => None,
             }
-            Dist::Uniform { low, high }
         }
         "normal" => {
-            allow(&["mean", "sd", "low", "high"])?;
-            let mean = req_number(p, at, "mean", "normal needs mean and sd")?;
-            let sd = req_number(p, at, "sd", "normal needs mean and sd")?;
-            if sd <= 0.0 {
-                return Err(bad(k("sd"), format!("{sd}: must be positive")));
-            }
-            let low = opt_number(p, at, "low")?.unwrap_or(f64::NEG_INFINITY);
-            let high = opt_number(p, at, "high")?.unwrap_or(f64::INFINITY);
-            truncation(&k("high"), low, high, mean, sd)?;
-            Dist::Normal {
-                mean,
-                sd,
-                low,
-                high,
+            allow(&["mean", "sd", "low", "high"], &mut errs);
+            let mean = errs.or(
+                req_number(p, at, "mean", "normal needs mean and sd").map(Some),
+                None,
+            );
+            let sd = match errs.or(
+                req_number(p, at, "sd", "normal needs mean and sd").map(Some),
+                None,
+            ) {
+                Some(sd) if sd <= 0.0 => {
+                    errs.push(None, bad(k("sd"), format!("{sd}: must be positive")))
+                }
+                sd => sd,
+            };
+            let low = errs.or(opt_number(p, at, "low").map(Some), None);
+            let high = errs.or(opt_number(p, at, "high").map(Some), None);
+            match (mean, sd, low, high) {
+                (Some(mean), Some(sd), Some(low), Some(high)) => {
+                    let low = low.unwrap_or(f64::NEG_INFINITY);
+                    let high = high.unwrap_or(f64::INFINITY);
+                    errs.or(truncation(&k("high"), low, high, mean, sd).map(Some), None)
+                        .map(|()| Dist::Normal {
+                            mean,
+                            sd,
+                            low,
+                            high,
+                        })
+                }
+                _ => None,
             }
         }
         "lognormal" => {
-            allow(&["median", "sigma", "low", "high"])?;
-            let median = req_number(p, at, "median", "lognormal needs median and sigma")?;
-            let sigma = req_number(p, at, "sigma", "lognormal needs median and sigma")?;
-            if median <= 0.0 {
-                return Err(bad(k("median"), format!("{median}: must be positive")));
-            }
-            if sigma <= 0.0 {
-                return Err(bad(k("sigma"), format!("{sigma}: must be positive")));
-            }
-            let low = opt_number(p, at, "low")?.unwrap_or(0.0);
-            let high = opt_number(p, at, "high")?.unwrap_or(f64::INFINITY);
-            if low < 0.0 {
-                return Err(bad(k("low"), format!("{low}: a log-normal is positive")));
-            }
-            let (lo_z, hi_z) = (
-                if low > 0.0 {
-                    (low / median).ln()
-                } else {
-                    f64::NEG_INFINITY
-                },
-                (high / median).ln(),
-            );
-            truncation(&k("high"), lo_z, hi_z, 0.0, sigma)?;
-            Dist::LogNormal {
-                median,
-                sigma,
-                low,
-                high,
+            allow(&["median", "sigma", "low", "high"], &mut errs);
+            let positive = |name: &str, errs: &mut Collect| match errs.or(
+                req_number(p, at, name, "lognormal needs median and sigma").map(Some),
+                None,
+            ) {
+                Some(x) if x <= 0.0 => {
+                    errs.push(None, bad(k(name), format!("{x}: must be positive")))
+                }
+                x => x,
+            };
+            let median = positive("median", &mut errs);
+            let sigma = positive("sigma", &mut errs);
+            let low = match errs.or(opt_number(p, at, "low").map(Some), None) {
+                Some(Some(low)) if low < 0.0 => errs.push(
+                    None,
+                    bad(k("low"), format!("{low}: a log-normal is positive")),
+                ),
+                low => low.map(|l| l.unwrap_or(0.0)),
+            };
+            let high = errs.or(opt_number(p, at, "high").map(Some), None);
+            match (median, sigma, low, high) {
+                (Some(median), Some(sigma), Some(low), Some(high)) => {
+                    let high = high.unwrap_or(f64::INFINITY);
+                    let (lo_z, hi_z) = (
+                        if low > 0.0 {
+                            (low / median).ln()
+                        } else {
+                            f64::NEG_INFINITY
+                        },
+                        (high / median).ln(),
+                    );
+                    errs.or(
+                        truncation(&k("high"), lo_z, hi_z, 0.0, sigma).map(Some),
+                        None,
+                    )
+                    .map(|()| Dist::LogNormal {
+                        median,
+                        sigma,
+                        low,
+                        high,
+                    })
+                }
+                _ => None,
             }
         }
         "choice" => {
-            allow(&["values", "labels"])?;
-            let values = match p.get("values") {
-                Some(Value::Array(a)) if !a.is_empty() => a.clone(),
-                _ => {
-                    return Err(bad(
-                        k("values"),
-                        "missing or empty: choice needs a list of values",
-                    ));
-                }
-            };
-            let labels = match p.get("labels") {
-                None => values
-                    .iter()
-                    .enumerate()
-                    .map(|(i, v)| match v {
-                        Value::Float(_)
-                        | Value::Integer(_)
-                        | Value::String(_)
-                        | Value::Boolean(_) => v.to_string().trim_matches('"').to_owned(),
-                        Value::Table(t) => match t.get("kind").and_then(Value::as_str) {
-                            Some(kind) => kind.to_owned(),
-                            None => format!("value{i}"),
-                        },
-                        _ => format!("value{i}"),
-                    })
-                    .collect::<Vec<_>>(),
-                Some(Value::Array(a)) if a.len() == values.len() => a
-                    .iter()
-                    .map(|l| {
-                        l.as_str()
-                            .map(str::to_owned)
-                            .ok_or_else(|| bad(k("labels"), "must be a list of strings"))
-                    })
-                    .collect::<Result<_, _>>()?,
-                Some(_) => {
-                    return Err(bad(
-                        k("labels"),
-                        format!("must be a list of {} strings, one per value", values.len()),
-                    ));
-                }
-            };
-            for (i, l) in labels.iter().enumerate() {
-                if l.is_empty() || l.contains([',', '"', '\n']) {
-                    return Err(bad(
-                        format!("{at}.labels[{i}]"),
-                        format!("\"{l}\": labels must be non-empty, without commas or quotes"),
-                    ));
-                }
-                if labels[..i].contains(l) {
-                    return Err(bad(
-                        format!("{at}.labels[{i}]"),
-                        format!("\"{l}\" appears twice: give distinct labels"),
-                    ));
-                }
-            }
-            if apply != Apply::Set
-                && values
-                    .iter()
-                    .any(|v| !matches!(v, Value::Float(_) | Value::Integer(_)))
-            {
-                return Err(bad(k("apply"), "scale and add need numeric values"));
-            }
-            Dist::Choice { values, labels }
+            allow(&["values", "labels"], &mut errs);
+            errs.or(choice(p, at, apply).map(Some), None)
         }
         "grid" => {
-            allow(&["values", "low", "high", "steps"])?;
-            let points = match (p.get("values"), p.get("steps")) {
-                (Some(Value::Array(a)), None) if !a.is_empty() => a
-                    .iter()
-                    .enumerate()
-                    .map(|(i, v)| number(v, &format!("{at}.values[{i}]")))
-                    .collect::<Result<Vec<_>, _>>()?,
-                (None, Some(_)) => {
-                    let low =
-                        req_number(p, at, "low", "a grid needs values, or low, high and steps")?;
-                    let high =
-                        req_number(p, at, "high", "a grid needs values, or low, high and steps")?;
-                    let steps = opt_count(p, at, "steps", 2)?.unwrap_or(2);
-                    if low >= high {
-                        return Err(bad(k("high"), format!("{high}: must be above low ({low})")));
-                    }
-                    (0..steps)
-                        .map(|i| {
-                            if i + 1 == steps {
-                                high
-                            } else {
-                                low + (high - low) * i as f64 / (steps - 1) as f64
-                            }
-                        })
-                        .collect()
-                }
-                _ => {
-                    return Err(bad(
-                        k("values"),
-                        "a grid needs either values = [...] or low, high and steps",
-                    ));
-                }
-            };
-            Dist::Grid { points }
+            allow(&["values", "low", "high", "steps"], &mut errs);
+            errs.or(grid(p, at).map(Some), None)
         }
-        other => {
-            return Err(bad(
+        other => errs.push(
+            None,
+            bad(
                 k("dist"),
                 format!("\"{other}\": must be uniform, normal, lognormal, choice or grid"),
+            ),
+        ),
+    };
+    match dist {
+        Some(d) if errs.0.is_empty() => Ok(d),
+        _ => Err(errs.0),
+    }
+}
+
+fn choice(p: &Table, at: &str, apply: Apply) -> Result<Dist, StudyError> {
+    let k = |name: &str| format!("{at}.{name}");
+    let values = match p.get("values") {
+        Some(Value::Array(a)) if !a.is_empty() => a.clone(),
+        _ => {
+            return Err(bad(
+                k("values"),
+                "missing or empty: choice needs a list of values",
             ));
         }
     };
-    let label = match opt_str(p, at, "name")? {
-        Some(n) => {
-            if n.is_empty() || n.contains([',', '"', '\n']) {
-                return Err(bad(
-                    k("name"),
-                    format!("\"{n}\": must be non-empty, without commas or quotes"),
-                ));
-            }
-            n.to_owned()
+    let labels = match p.get("labels") {
+        None => values
+            .iter()
+            .enumerate()
+            .map(|(i, v)| match v {
+                Value::Float(_) | Value::Integer(_) | Value::String(_) | Value::Boolean(_) => {
+                    v.to_string().trim_matches('"').to_owned()
+                }
+                Value::Table(t) => match t.get("kind").and_then(Value::as_str) {
+                    Some(kind) => kind.to_owned(),
+                    None => format!("value{i}"),
+                },
+                _ => format!("value{i}"),
+            })
+            .collect::<Vec<_>>(),
+        Some(Value::Array(a)) if a.len() == values.len() => a
+            .iter()
+            .map(|l| {
+                l.as_str()
+                    .map(str::to_owned)
+                    .ok_or_else(|| bad(k("labels"), "must be a list of strings"))
+            })
+            .collect::<Result<_, _>>()?,
+        Some(_) => {
+            return Err(bad(
+                k("labels"),
+                format!("must be a list of {} strings, one per value", values.len()),
+            ));
         }
-        None => keys[0].clone(),
     };
-    Ok(ParamSpec {
-        key,
-        paths,
-        apply,
-        dist,
-        label,
-    })
+    for (i, l) in labels.iter().enumerate() {
+        if l.is_empty() || l.contains([',', '"', '\n']) {
+            return Err(bad(
+                format!("{at}.labels[{i}]"),
+                format!("\"{l}\": labels must be non-empty, without commas or quotes"),
+            ));
+        }
+        if labels[..i].contains(l) {
+            return Err(bad(
+                format!("{at}.labels[{i}]"),
+                format!("\"{l}\" appears twice: give distinct labels"),
+            ));
+        }
+    }
+    if apply != Apply::Set
+        && values
+            .iter()
+            .any(|v| !matches!(v, Value::Float(_) | Value::Integer(_)))
+    {
+        return Err(bad(k("apply"), "scale and add need numeric values"));
+    }
+    Ok(Dist::Choice { values, labels })
+}
+
+fn grid(p: &Table, at: &str) -> Result<Dist, StudyError> {
+    let k = |name: &str| format!("{at}.{name}");
+    let points = match (p.get("values"), p.get("steps")) {
+        (Some(Value::Array(a)), None) if !a.is_empty() => a
+            .iter()
+            .enumerate()
+            .map(|(i, v)| number(v, &format!("{at}.values[{i}]")))
+            .collect::<Result<Vec<_>, _>>()?,
+        (None, Some(_)) => {
+            let low = req_number(p, at, "low", "a grid needs values, or low, high and steps")?;
+            let high = req_number(p, at, "high", "a grid needs values, or low, high and steps")?;
+            let steps = opt_count(p, at, "steps", 2)?.unwrap_or(2);
+            if low >= high {
+                return Err(bad(k("high"), format!("{high}: must be above low ({low})")));
+            }
+            (0..steps)
+                .map(|i| {
+                    if i + 1 == steps {
+                        high
+                    } else {
+                        low + (high - low) * i as f64 / (steps - 1) as f64
+                    }
+                })
+                .collect()
+        }
+        _ => {
+            return Err(bad(
+                k("values"),
+                "a grid needs either values = [...] or low, high and steps",
+            ));
+        }
+    };
+    Ok(Dist::Grid { points })
 }
 
 /// A truncation `[low, high]` of a normal with this mean and sd must keep enough probability

@@ -206,73 +206,102 @@ impl TuneSection {
     /// Reads the raw `[tune]` table (`None`: the defaults).
     ///
     /// # Errors
-    /// [`SpecError`] naming the key.
+    /// [`SpecError`] naming the key: the first of [`TuneSection::parse_all`]'s.
     pub fn parse(raw: Option<&Table>) -> Result<Self, SpecError> {
-        let mut s = Self::default();
-        let Some(t) = raw else {
-            return Ok(s);
-        };
-        for (k, v) in t {
-            let key = format!("tune.{k}");
-            match k.as_str() {
-                "span_decades" => {
-                    s.span_decades = float(v, &key)?;
-                    if s.span_decades <= 0.0 {
-                        return Err(err(key, "must be positive"));
-                    }
-                }
-                "objective" => {
-                    s.objective = Some(
-                        v.as_str()
-                            .ok_or_else(|| err(&key, "must be a string, e.g. \"sum(rms)\""))?
-                            .to_owned(),
-                    );
-                }
-                "constraints" => {
-                    let a = v
-                        .as_array()
-                        .ok_or_else(|| err(&key, "must be a list of strings"))?;
-                    for (i, c) in a.iter().enumerate() {
-                        s.constraints.push(
-                            c.as_str()
-                                .ok_or_else(|| err(format!("{key}[{i}]"), "must be a string"))?
-                                .to_owned(),
-                        );
-                    }
-                }
-                "param" => {
-                    let a = v
-                        .as_array()
-                        .ok_or_else(|| err(&key, "must be a list of [[tune.param]] tables"))?;
-                    for (i, p) in a.iter().enumerate() {
-                        let at = format!("tune.param[{i}]");
-                        let p = p.as_table().ok_or_else(|| err(&at, "must be a table"))?;
-                        s.params.push(Self::param(p, &at)?);
-                    }
-                }
-                other => {
-                    return Err(err(
-                        key,
-                        format!(
-                            "unknown key \"{other}\" (known: span_decades, objective, constraints, param)"
-                        ),
-                    ));
-                }
-            }
-        }
-        Ok(s)
+        Self::parse_all(raw).map_err(|mut es| es.swap_remove(0))
     }
 
-    fn param(p: &Table, at: &str) -> Result<Override, SpecError> {
-        for k in p.keys() {
-            if !["controller", "kind", "key", "low", "high", "scale", "fixed"].contains(&k.as_str())
-            {
-                return Err(err(
-                    format!("{at}.{k}"),
-                    "unknown key (known: controller or kind, key, low, high, scale, fixed)",
-                ));
+    /// Reads the raw `[tune]` table (`None`: the defaults), or says every problem it has: of
+    /// its own keys and of every `[[tune.param]]` table.
+    ///
+    /// # Errors
+    /// Every problem, each naming its key; never empty.
+    pub fn parse_all(raw: Option<&Table>) -> Result<Self, Vec<SpecError>> {
+        let (s, errs) = Self::read(raw);
+        if errs.is_empty() { Ok(s) } else { Err(errs) }
+    }
+
+    /// What of the raw `[tune]` table can be read (a `[[tune.param]]` with a problem left
+    /// out), and every problem.
+    #[must_use]
+    pub fn read(raw: Option<&Table>) -> (Self, Vec<SpecError>) {
+        let mut s = Self::default();
+        let Some(t) = raw else {
+            return (s, Vec::new());
+        };
+        let mut errs = Vec::new();
+        for (k, v) in t {
+            let key = format!("tune.{k}");
+            let found: Result<(), SpecError> = match k.as_str() {
+                "span_decades" => float(v, &key).and_then(|x| {
+                    s.span_decades = x;
+                    if x <= 0.0 {
+                        Err(err(&key, format!("{x}: must be positive")))
+                    } else {
+                        Ok(())
+                    }
+                }),
+                "objective" => v
+                    .as_str()
+                    .map(|o| s.objective = Some(o.to_owned()))
+                    .ok_or_else(|| err(&key, "must be a string, e.g. \"sum(rms)\"")),
+                "constraints" => match v.as_array() {
+                    None => Err(err(&key, "must be a list of strings")),
+                    Some(a) => {
+                        for (i, c) in a.iter().enumerate() {
+                            match c.as_str() {
+                                Some(c) => s.constraints.push(c.to_owned()),
+                                None => errs.push(err(format!("{key}[{i}]"), "must be a string")),
+                            }
+                        }
+                        Ok(())
+                    }
+                },
+                "param" => match v.as_array() {
+                    None => Err(err(&key, "must be a list of [[tune.param]] tables")),
+                    Some(a) => {
+                        for (i, p) in a.iter().enumerate() {
+                            let at = format!("tune.param[{i}]");
+                            match p.as_table() {
+                                None => errs.push(err(&at, "must be a table")),
+                                Some(p) => match Self::param(p, &at) {
+                                    Ok(o) => s.params.push(o),
+                                    Err(es) => errs.extend(es),
+                                },
+                            }
+                        }
+                        Ok(())
+                    }
+                },
+                other => Err(err(
+                    key,
+                    format!(
+                        "unknown key \"{other}\" (known: span_decades, objective, constraints, param)"
+                    ),
+                )),
+            };
+            if let Err(e) = found {
+                errs.push(e);
             }
         }
+        (s, errs)
+    }
+
+    /// One `[[tune.param]]` table, or every problem it has.
+    fn param(p: &Table, at: &str) -> Result<Override, Vec<SpecError>> {
+        let mut errs: Vec<SpecError> = p
+            .keys()
+            .filter(|k| {
+                !["controller", "kind", "key", "low", "high", "scale", "fixed"]
+                    .contains(&k.as_str())
+            })
+            .map(|k| {
+                err(
+                    format!("{at}.{k}"),
+                    "unknown key (known: controller or kind, key, low, high, scale, fixed)",
+                )
+            })
+            .collect();
         let text = |k: &str| -> Result<Option<String>, SpecError> {
             p.get(k)
                 .map(|v| {
@@ -282,49 +311,87 @@ impl TuneSection {
                 })
                 .transpose()
         };
-        let target = match (text("controller")?, text("kind")?) {
-            (Some(n), None) => Target::Name(n),
-            (None, Some(k)) => Target::Kind(k),
-            _ => {
-                return Err(err(
+        let target = match (
+            keep(&mut errs, text("controller")),
+            keep(&mut errs, text("kind")),
+        ) {
+            (Some(Some(n)), Some(None)) => Some(Target::Name(n)),
+            (Some(None), Some(Some(k))) => Some(Target::Kind(k)),
+            (Some(_), Some(_)) => keep(
+                &mut errs,
+                Err(err(
                     at,
                     "give either controller = \"NAME\" or kind = \"KIND\"",
-                ));
-            }
+                )),
+            ),
+            _ => None,
         };
-        let key_text = text("key")?.ok_or_else(|| err(format!("{at}.key"), "missing"))?;
-        let (key, joint) = gain_and_joint(&key_text, &format!("{at}.key"))?;
+        let key = keep(&mut errs, text("key"))
+            .and_then(|k| {
+                keep(
+                    &mut errs,
+                    k.ok_or_else(|| err(format!("{at}.key"), "missing")),
+                )
+            })
+            .and_then(|k| keep(&mut errs, gain_and_joint(&k, &format!("{at}.key"))));
         let fixed = match p.get("fixed") {
-            None => false,
-            Some(v) => v
-                .as_bool()
-                .ok_or_else(|| err(format!("{at}.fixed"), "must be true or false"))?,
+            None => Some(false),
+            Some(v) => keep(
+                &mut errs,
+                v.as_bool()
+                    .ok_or_else(|| err(format!("{at}.fixed"), "must be true or false")),
+            ),
         };
-        let bound = if fixed {
-            if p.contains_key("low") || p.contains_key("high") {
-                return Err(err(at, "fixed = true takes no low or high"));
+        let bound = match fixed {
+            Some(true) if p.contains_key("low") || p.contains_key("high") => {
+                keep(&mut errs, Err(err(at, "fixed = true takes no low or high")))
             }
-            Bound::Fixed
-        } else {
-            let get = |k: &str| {
-                p.get(k)
-                    .ok_or_else(|| err(format!("{at}.{k}"), "missing (or set fixed = true)"))
-                    .and_then(|v| float(v, &format!("{at}.{k}")))
-            };
-            let scale = match text("scale")? {
-                Some(s) => Scale::parse(&s).map_err(|m| err(format!("{at}.scale"), m))?,
-                None => Scale::Log,
-            };
-            range(get("low")?, get("high")?, scale, at)?
+            Some(true) => Some(Bound::Fixed),
+            Some(false) => {
+                let get = |k: &str, errs: &mut Vec<SpecError>| {
+                    keep(
+                        errs,
+                        p.get(k)
+                            .ok_or_else(|| {
+                                err(format!("{at}.{k}"), "missing (or set fixed = true)")
+                            })
+                            .and_then(|v| float(v, &format!("{at}.{k}"))),
+                    )
+                };
+                let (low, high) = (get("low", &mut errs), get("high", &mut errs));
+                let scale = match keep(&mut errs, text("scale")) {
+                    Some(Some(s)) => keep(
+                        &mut errs,
+                        Scale::parse(&s).map_err(|m| err(format!("{at}.scale"), m)),
+                    ),
+                    Some(None) => Some(Scale::Log),
+                    None => None,
+                };
+                match (low, high, scale) {
+                    (Some(low), Some(high), Some(scale)) => {
+                        keep(&mut errs, range(low, high, scale, at))
+                    }
+                    _ => None,
+                }
+            }
+            None => None,
         };
-        Ok(Override {
-            target,
-            key,
-            joint,
-            bound,
-            origin: at.to_owned(),
-        })
+        match (target, key, bound) {
+            (Some(target), Some((key, joint)), Some(bound)) if errs.is_empty() => Ok(Override {
+                target,
+                key,
+                joint,
+                bound,
+                origin: at.to_owned(),
+            }),
+            _ => Err(errs),
+        }
     }
+}
+
+/// The value of `r`, or `None` with its error kept in `errs`.
+fn keep<T>(errs: &mut Vec<SpecError>, r: Result<T, SpecError>) -> Option<T> {
+    r.map_err(|e| errs.push(e)).ok()
 }
 
 /// Parses `--bounds NAME.KEY[J]=LOW:HIGH[:log|linear]` or `NAME.KEY[J]=fixed`.
@@ -537,13 +604,39 @@ pub fn space(
 /// joint of the robot. `controllers` are (name, kind) in scenario order.
 ///
 /// # Errors
-/// [`SpecError`] naming where the override was given.
+/// [`SpecError`] naming where the override was given: the first of [`override_problems`].
 pub fn check_overrides(
     overrides: &[Override],
     controllers: &[(String, String)],
     dof: usize,
 ) -> Result<(), SpecError> {
+    match override_problems(overrides, controllers, dof)
+        .into_iter()
+        .next()
+    {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Every override that names no controller of the scenario, no gain of its kind or no joint
+/// of the robot (see [`check_overrides`]). One from a `[[tune.param]]` table is named by the
+/// key at fault (`tune.param[1].controller`, `.kind` or `.key`).
+#[must_use]
+pub fn override_problems(
+    overrides: &[Override],
+    controllers: &[(String, String)],
+    dof: usize,
+) -> Vec<SpecError> {
+    let mut out = Vec::new();
     for o in overrides {
+        let at = |key: &str| {
+            if o.origin.starts_with("tune.") {
+                format!("{}.{key}", o.origin)
+            } else {
+                o.origin.clone()
+            }
+        };
         let matching: Vec<&(String, String)> = controllers
             .iter()
             .filter(|(n, k)| match &o.target {
@@ -553,14 +646,14 @@ pub fn check_overrides(
             .collect();
         if matching.is_empty() {
             let names: Vec<&str> = controllers.iter().map(|(n, _)| n.as_str()).collect();
-            return Err(err(
-                &o.origin,
+            let (key, what) = match &o.target {
+                Target::Name(n) => ("controller", format!("named \"{n}\"")),
+                Target::Kind(k) => ("kind", format!("of kind \"{k}\"")),
+            };
+            out.push(err(
+                at(key),
                 format!(
-                    "no controller {} in the scenario (controllers: {})",
-                    match &o.target {
-                        Target::Name(n) => format!("named \"{n}\""),
-                        Target::Kind(k) => format!("of kind \"{k}\""),
-                    },
+                    "no controller {what} in the scenario (controllers: {})",
                     names.join(", ")
                 ),
             ));
@@ -568,26 +661,27 @@ pub fn check_overrides(
         for (n, k) in matching {
             let keys = tunable(k);
             if !keys.contains(&o.key.as_str()) {
-                return Err(err(
-                    &o.origin,
+                out.push(err(
+                    at("key"),
                     format!(
                         "\"{}\" is not a tunable gain of {n} ({k}); its gains are {}",
                         o.key,
                         keys.join(", ")
                     ),
                 ));
+                break;
             }
         }
         if let Some(j) = o.joint
             && j >= dof
         {
-            return Err(err(
-                &o.origin,
+            out.push(err(
+                at("key"),
                 format!("joint {}: the robot has {dof} joints", j + 1),
             ));
         }
     }
-    Ok(())
+    out
 }
 
 #[cfg(test)]

@@ -7,13 +7,18 @@
 //! - [`sin_cos`], [`sin`], [`cos`]: fdlibm's argument reduction and kernels, within 1 ulp of
 //!   the exact value ([`trig`]).
 //!
+//! Each is written once over [`Real`] ([`lanes`]): for one `f64`, or for four lanes at a time
+//! in AVX2 (the study's four-trial lockstep), each lane the scalar result to the bit.
+//!
 //! The controllers' `tanh`, the rig's friction (Stribeck and `tanh`) and the two-link arm's
 //! trigonometry go through these. They are plain `f64` arithmetic without fused
 //! multiply-adds, so they give the same bits on every x86-64 machine, whatever its C library.
 
+pub mod lanes;
 mod trig;
 
-pub use trig::{cos, sin, sin_cos};
+pub use lanes::{Mask, Real};
+pub use trig::{cos, sin, sin_cos, sin_cos_lanes};
 
 /// `e^x`, within 1.5 ulp of the exact value for every `x` (tested against the C library over
 /// 10^7 arguments), with `e^0 = 1` exactly.
@@ -32,6 +37,13 @@ pub use trig::{cos, sin, sin_cos};
 #[inline]
 #[must_use]
 pub fn exp(x: f64) -> f64 {
+    exp_lanes(x)
+}
+
+/// [`exp`] of each lane of `x`, the same bits per lane (see [`lanes`]).
+#[inline(always)]
+#[must_use]
+pub fn exp_lanes<T: Real>(x: T) -> T {
     /// `64 / ln 2`.
     const INV_STEP: f64 = 92.332_482_616_893_66;
     /// `ln2 / 64`, the high part with 17 zero low bits (so that `k · STEP_HI` is exact for
@@ -40,18 +52,20 @@ pub fn exp(x: f64) -> f64 {
     const STEP_LO: f64 = 2.572_804_622_327_669e-14;
     /// `1.5 · 2^52`: adding it rounds to an integer, which then sits in the low mantissa bits.
     const ROUND: f64 = 6_755_399_441_055_744.0;
-    if x.is_nan() || x.abs() >= 708.0 {
-        return x.exp();
-    }
-    let kd = x * INV_STEP + ROUND;
-    let k = kd.to_bits() as i32; // round(x 64 / ln2), |k| < 2^17
-    let kd = kd - ROUND;
-    let r = (x - kd * STEP_HI) - kd * STEP_LO;
-    let p = r + r * r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0))));
+    let c = T::splat;
+    let outside = x.is_nan() | x.abs().ge(c(708.0));
+    let kd = x * c(INV_STEP) + c(ROUND); // round(x 64 / ln2) = k, |k| < 2^17
     // 2^e 2^(j/64) with k = 64 e + j: add e to the table entry's exponent (normal: |e| < 1022).
-    let entry = EXP2_J64[(k & 63) as usize].to_bits();
-    let scale = f64::from_bits(entry.wrapping_add((i64::from(k >> 6) as u64) << 52));
-    scale + scale * p
+    let scale = kd.exp_scale(&EXP2_J64);
+    let kd = kd - c(ROUND);
+    let r = (x - kd * c(STEP_HI)) - kd * c(STEP_LO);
+    let p = r + r * r * (c(0.5) + r * (c(1.0 / 6.0) + r * (c(1.0 / 24.0) + r * c(1.0 / 120.0))));
+    let y = scale + scale * p;
+    if outside.any() {
+        T::map_where(outside, x, f64::exp, y)
+    } else {
+        y
+    }
 }
 
 /// `2^(j/64)` for `j = 0..64`, correctly rounded (from 80-digit decimal arithmetic).
@@ -136,8 +150,16 @@ const EXP2_J64: [f64; 64] = [
 #[inline]
 #[must_use]
 pub fn tanh(x: f64) -> f64 {
-    let t = exp(-2.0 * x.abs());
-    ((1.0 - t) / (1.0 + t)).copysign(x)
+    tanh_lanes(x)
+}
+
+/// [`tanh`] of each lane of `x`, the same bits per lane.
+#[inline(always)]
+#[must_use]
+pub fn tanh_lanes<T: Real>(x: T) -> T {
+    let one = T::splat(1.0);
+    let t = exp_lanes(T::splat(-2.0) * x.abs());
+    ((one - t) / (one + t)).copysign(x)
 }
 
 #[cfg(test)]

@@ -28,6 +28,7 @@
 
 pub mod daq;
 pub mod twin;
+pub mod twin_lanes;
 pub mod udp;
 
 pub use twin::Twin;

@@ -45,6 +45,11 @@ pub struct Twin<D: Dynamics> {
     /// Drive outputs held over the current period.
     drive: Vec<f64>,
     differentiators: Vec<DifferentiatorState>,
+    /// Whether `write` leaves the period's integration to the caller (the study's lockstep,
+    /// [`super::twin_lanes`]).
+    deferred: bool,
+    /// The start time of a period written but not integrated yet (deferred writes).
+    staged: Option<f64>,
 }
 
 impl<D: Dynamics> Twin<D> {
@@ -79,6 +84,8 @@ impl<D: Dynamics> Twin<D> {
             pending: vec![0.0; n],
             drive: vec![0.0; n],
             differentiators: vec![DifferentiatorState::default(); n],
+            deferred: false,
+            staged: None,
             plant,
             initial,
             config,
@@ -105,8 +112,33 @@ impl<D: Dynamics> Twin<D> {
         &self.x
     }
 
+    /// From now on, [`Hardware::write`] applies the command and leaves the period's
+    /// integration to [`Twin::finish_period`] or to the lanes of [`super::twin_lanes`]; `false`
+    /// goes back to integrating in `write`.
+    pub(crate) fn set_deferred(&mut self, deferred: bool) {
+        self.deferred = deferred;
+        self.staged = None;
+    }
+
+    /// The start time of the period written and not integrated yet, taken (deferred writes).
+    pub(super) fn take_staged(&mut self) -> Option<f64> {
+        self.staged.take()
+    }
+
+    /// Integrates the period a deferred write left, as `write` would have: `None` when there
+    /// is none.
+    pub(crate) fn finish_period(&mut self) -> Option<Result<(), HardwareError>> {
+        let t = self.take_staged()?;
+        Some(self.integrate_period(t))
+    }
+
+    /// The held drive outputs and the state, for the lanes.
+    pub(super) fn drive_and_state(&mut self) -> (&[f64], &mut [f64]) {
+        (&self.drive, &mut self.x)
+    }
+
     /// One period from `t` under the held drive, in substeps, then the divergence check.
-    fn integrate_period(&mut self, t: f64) -> Result<(), HardwareError> {
+    pub(super) fn integrate_period(&mut self, t: f64) -> Result<(), HardwareError> {
         let cfg = &self.config;
         let dt = cfg.period;
         let h = dt / cfg.substeps as f64;
@@ -146,7 +178,7 @@ impl<D: Dynamics> Twin<D> {
     }
 
     /// Divergence check of the state at time `t`.
-    fn check(&self, t: f64) -> Result<(), HardwareError> {
+    pub(super) fn check(&self, t: f64) -> Result<(), HardwareError> {
         let n = self.plant.dof();
         let cfg = &self.config;
         if let Some(i) = self.x.iter().position(|v| !v.is_finite()) {
@@ -207,6 +239,7 @@ impl<D: Dynamics> Hardware for Twin<D> {
             d.reset();
         }
         self.k = 0;
+        self.staged = None;
         Ok(())
     }
 
@@ -258,6 +291,10 @@ impl<D: Dynamics> Hardware for Twin<D> {
         }
         self.drive.copy_from_slice(&applied.drive);
         self.k += 1;
+        if self.deferred {
+            self.staged = Some(t);
+            return Ok(Report::Now);
+        }
         self.integrate_period(t).map(|()| Report::Now)
     }
 
@@ -280,7 +317,7 @@ impl<D: Dynamics> Hardware for Twin<D> {
 /// `N`, held in a fixed-size array meanwhile. On an error `x` holds the state before the
 /// failed step, as on the general path.
 #[inline]
-fn fast_steps<const N: usize>(
+pub(super) fn fast_steps<const N: usize>(
     fast: &TwoLink,
     drive: &[f64; 2],
     h: f64,

@@ -32,7 +32,7 @@ pub use chain::builtin;
 pub use chain::{Chain, ChainData, ChainParams, JacobianFrame, PARAMS_PER_JOINT};
 #[cfg(all(feature = "urdf", feature = "dh"))]
 pub use load::{RobotLoadError, load};
-pub use planar2::{Planar2, Planar2Params};
+pub use planar2::{Planar2, Planar2Params, Planar2Terms};
 pub use regressor::InertialRegressor;
 pub use robot::{Robot, RobotData};
 

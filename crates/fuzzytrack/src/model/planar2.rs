@@ -23,7 +23,7 @@ use nalgebra::DMatrix;
 
 use super::{Dynamics, DynamicsError};
 use crate::error::{ParamError, check};
-use crate::numeric::{cos, sin, sin_cos};
+use crate::numeric::{Real, cos, sin, sin_cos, sin_cos_lanes};
 
 /// Physical parameters of the two-link arm, link 1 first. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -157,23 +157,27 @@ impl Planar2 {
     /// Mass matrix entries `(M11, M12, M22)` at `q2`.
     #[inline]
     fn mass_entries(&self, c2: f64) -> (f64, f64, f64) {
-        let bc = self.b * c2;
-        (self.a + 2.0 * bc, self.d + bc, self.d)
+        self.terms().mass_entries(c2)
     }
 
     /// Bias `C qd + g` from precomputed trigonometry.
     #[inline]
     fn bias_entries(&self, q: &[f64], qd: &[f64], s2: f64) -> (f64, f64) {
-        let hc = -self.b * s2;
-        let (qd1, qd2) = (qd[0], qd[1]);
-        let (mut b1, mut b2) = (hc * qd2 * (2.0 * qd1 + qd2), -hc * qd1 * qd1);
-        if self.params.gravity != 0.0 {
-            let c1 = cos(q[0]);
-            let c12 = cos(q[0] + q[1]);
-            b1 += self.g1 * c1 + self.g2 * c12;
-            b2 += self.g2 * c12;
+        self.terms().bias_entries([q[0], q[1]], [qd[0], qd[1]], s2)
+    }
+
+    /// The closed form's constant groups as numbers of a [`Real`] type (one lane).
+    #[inline]
+    #[must_use]
+    pub fn terms(&self) -> Planar2Terms<f64> {
+        Planar2Terms {
+            a: self.a,
+            b: self.b,
+            d: self.d,
+            g1: self.g1,
+            g2: self.g2,
+            gravity: self.params.gravity != 0.0,
         }
-        (b1, b2)
     }
 }
 
@@ -183,7 +187,56 @@ impl Planar2 {
     #[inline]
     #[must_use]
     pub fn mass_and_bias(&self, q: &[f64], qd: &[f64]) -> ((f64, f64, f64), (f64, f64)) {
-        let (s2, c2) = sin_cos(q[1]);
+        self.terms().mass_and_bias([q[0], q[1]], [qd[0], qd[1]])
+    }
+}
+
+/// The constant groups of the closed form (`a`, `b`, `d`, `g1`, `g2` of [`Planar2`]) for one
+/// arm (`f64`) or several at once (see [`crate::numeric::lanes`]): the closed form written
+/// once for both.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Planar2Terms<T> {
+    /// `m1 lc1² + m2 (l1² + lc2²) + I1 + I2`
+    pub a: T,
+    /// `m2 l1 lc2`
+    pub b: T,
+    /// `m2 lc2² + I2`
+    pub d: T,
+    /// `(m1 lc1 + m2 l1) g`
+    pub g1: T,
+    /// `m2 lc2 g`
+    pub g2: T,
+    /// Whether there is gravity (the same for every lane).
+    pub gravity: bool,
+}
+
+impl<T: Real> Planar2Terms<T> {
+    /// `(M11, M12, M22)` from `c2 = cos q2`.
+    #[inline(always)]
+    pub fn mass_entries(&self, c2: T) -> (T, T, T) {
+        let bc = self.b * c2;
+        (self.a + T::splat(2.0) * bc, self.d + bc, self.d)
+    }
+
+    /// `C qd + g` from `s2 = sin q2`.
+    #[inline(always)]
+    pub fn bias_entries(&self, q: [T; 2], qd: [T; 2], s2: T) -> (T, T) {
+        let hc = -self.b * s2;
+        let [qd1, qd2] = qd;
+        let (mut b1, mut b2) = (hc * qd2 * (T::splat(2.0) * qd1 + qd2), -hc * qd1 * qd1);
+        if self.gravity {
+            let c1 = sin_cos_lanes(q[0]).1;
+            let c12 = sin_cos_lanes(q[0] + q[1]).1;
+            b1 = b1 + (self.g1 * c1 + self.g2 * c12);
+            b2 = b2 + self.g2 * c12;
+        }
+        (b1, b2)
+    }
+
+    /// `((M11, M12, M22), (b1, b2))` at `(q, qd)`.
+    #[inline(always)]
+    pub fn mass_and_bias(&self, q: [T; 2], qd: [T; 2]) -> ((T, T, T), (T, T)) {
+        let (s2, c2) = sin_cos_lanes(q[1]);
         (self.mass_entries(c2), self.bias_entries(q, qd, s2))
     }
 }

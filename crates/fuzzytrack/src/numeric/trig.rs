@@ -15,20 +15,35 @@
 //! 10^7 arguments and match 40-digit values at chosen points. Beyond `|x| = 2^19 π`, and for
 //! infinities and NaN, the C library answers (joint angles never get there).
 
+use super::lanes::{Mask, Real};
+
 /// `(sin x, cos x)`, each within 1 ulp of the exact value (see the module doc). Does not
 /// allocate; inlines into the caller.
 #[inline]
 #[must_use]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    let Some((n, y0, y1)) = reduce(x) else {
-        return x.sin_cos();
-    };
-    let (s, c) = (kernel_sin(y0, y1), kernel_cos(y0, y1));
-    match n & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
+    sin_cos_lanes(x)
+}
+
+/// [`sin_cos`] of each lane of `x`, the same bits per lane (see [`super::lanes`]).
+#[inline(always)]
+#[must_use]
+pub fn sin_cos_lanes<T: Real>(x: T) -> (T, T) {
+    let (reduced, odd, high) = reduce(x);
+    let (s, c) = (
+        kernel_sin(reduced.y0, reduced.y1),
+        kernel_cos(reduced.y0, reduced.y1),
+    );
+    // Quadrant n mod 4: 0 (s, c), 1 (c, -s), 2 (-s, -c), 3 (-c, s).
+    let (a, b) = (T::select(odd, c, s), T::select(odd, s, c));
+    let out = (T::select(high, -a, a), T::select(odd ^ high, -b, b));
+    if reduced.outside.any() {
+        (
+            T::map_where(reduced.outside, x, f64::sin, out.0),
+            T::map_where(reduced.outside, x, f64::cos, out.1),
+        )
+    } else {
+        out
     }
 }
 
@@ -36,14 +51,15 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
 #[inline]
 #[must_use]
 pub fn sin(x: f64) -> f64 {
-    let Some((n, y0, y1)) = reduce(x) else {
+    let (r, odd, high) = reduce(x);
+    if r.outside {
         return x.sin();
-    };
-    match n & 3 {
-        0 => kernel_sin(y0, y1),
-        1 => kernel_cos(y0, y1),
-        2 => -kernel_sin(y0, y1),
-        _ => -kernel_cos(y0, y1),
+    }
+    match (odd, high) {
+        (false, false) => kernel_sin(r.y0, r.y1),
+        (true, false) => kernel_cos(r.y0, r.y1),
+        (false, true) => -kernel_sin(r.y0, r.y1),
+        (true, true) => -kernel_cos(r.y0, r.y1),
     }
 }
 
@@ -51,27 +67,36 @@ pub fn sin(x: f64) -> f64 {
 #[inline]
 #[must_use]
 pub fn cos(x: f64) -> f64 {
-    let Some((n, y0, y1)) = reduce(x) else {
+    let (r, odd, high) = reduce(x);
+    if r.outside {
         return x.cos();
-    };
-    match n & 3 {
-        0 => kernel_cos(y0, y1),
-        1 => -kernel_sin(y0, y1),
-        2 => -kernel_cos(y0, y1),
-        _ => kernel_sin(y0, y1),
+    }
+    match (odd, high) {
+        (false, false) => kernel_cos(r.y0, r.y1),
+        (true, false) => -kernel_sin(r.y0, r.y1),
+        (false, true) => -kernel_cos(r.y0, r.y1),
+        (true, true) => kernel_sin(r.y0, r.y1),
     }
 }
 
-/// Biased exponent of `x`.
-#[inline]
-fn exponent(x: f64) -> i32 {
-    ((x.to_bits() >> 52) & 0x7ff) as i32
+/// A reduced argument: `x = n π/2 + y0 + y1`, or `outside` the range of [`reduce`].
+#[derive(Clone, Copy)]
+struct Reduced<T: Real> {
+    y0: T,
+    y1: T,
+    outside: T::Mask,
 }
 
 /// `x = n π/2 + y0 + y1` with `|y0 + y1| <= π/4` (fdlibm's `__ieee754_rem_pio2`, medium
-/// range), or `None` outside `|x| < 2^19 π` (and for NaN).
-#[inline]
-fn reduce(x: f64) -> Option<(i32, f64, f64)> {
+/// range), with `n & 1` and `n & 2` as masks; `outside` for `|x| >= 2^19 π` and NaN.
+///
+/// fdlibm branches on `|x| <= π/4` (then `n = 0`, `y0 = x`, `y1 = 0`) and, when `x` is close
+/// to a multiple of π/2, on the cancellation of `r - w`, measured by the exponent of `y0`
+/// falling more than 16 (49) below that of `x`: a second (third) round of subtraction. Here
+/// each round is computed where some lane needs it and selected per lane, which is the same
+/// arithmetic per lane. The exponent test is the equivalent `|y0| < 2^(e(x) - 16)`.
+#[inline(always)]
+fn reduce<T: Real>(x: T) -> (Reduced<T>, T::Mask, T::Mask) {
     /// `2/π`.
     const INV_PIO2: f64 = f64::from_bits(0x3FE4_5F30_6DC9_C883);
     /// π/2 in pieces: the first 33 bits, the next 33 and the next 33, each with the rest
@@ -84,77 +109,99 @@ fn reduce(x: f64) -> Option<(i32, f64, f64)> {
     const PIO2_3T: f64 = f64::from_bits(0x397B_839A_2520_49C1);
     /// `1.5 · 2^52`: adding it rounds to an integer.
     const ROUND: f64 = 6_755_399_441_055_744.0;
+    let c = T::splat;
     let ax = x.abs();
-    if ax <= std::f64::consts::FRAC_PI_4 {
-        return Some((0, x, 0.0));
-    }
-    if ax.is_nan() || ax >= 1_647_099.0 {
-        // 2^19 π ≈ 1 647 099.3.
-        return None;
-    }
-    let n = (x * INV_PIO2 + ROUND) - ROUND;
-    let mut r = x - n * PIO2_1; // exact
-    let mut w = n * PIO2_1T;
+    let small = ax.le(c(std::f64::consts::FRAC_PI_4));
+    // 2^19 π ≈ 1 647 099.3.
+    let outside = ax.is_nan() | ax.ge(c(1_647_099.0));
+    let nd = x * c(INV_PIO2) + c(ROUND);
+    let n = nd - c(ROUND);
+    let (odd, high) = nd.low_bits();
+    let mut r = x - n * c(PIO2_1); // exact
+    let mut w = n * c(PIO2_1T);
     let mut y0 = r - w;
     // When x is close to a multiple of π/2, r - w cancels: subtract the next pieces.
-    let e = exponent(x);
-    if e - exponent(y0) > 16 {
+    let power = x.exponent_part();
+    let second = y0.abs().lt(power * c(2f64.powi(-16))) & !small;
+    if second.any() {
         let t = r;
-        w = n * PIO2_2;
-        r = t - w;
-        w = n * PIO2_2T - ((t - r) - w);
-        y0 = r - w;
-        if e - exponent(y0) > 49 {
-            let t = r;
-            w = n * PIO2_3;
-            r = t - w;
-            w = n * PIO2_3T - ((t - r) - w);
-            y0 = r - w;
-        }
+        let w2 = n * c(PIO2_2);
+        let r2 = t - w2;
+        let w2 = n * c(PIO2_2T) - ((t - r2) - w2);
+        let y2 = r2 - w2;
+        let third = y2.abs().lt(power * c(2f64.powi(-49))) & second;
+        let (r2, w2, y2) = if third.any() {
+            let t = r2;
+            let w3 = n * c(PIO2_3);
+            let r3 = t - w3;
+            let w3 = n * c(PIO2_3T) - ((t - r3) - w3);
+            let y3 = r3 - w3;
+            (
+                T::select(third, r3, r2),
+                T::select(third, w3, w2),
+                T::select(third, y3, y2),
+            )
+        } else {
+            (r2, w2, y2)
+        };
+        r = T::select(second, r2, r);
+        w = T::select(second, w2, w);
+        y0 = T::select(second, y2, y0);
     }
     let y1 = (r - y0) - w;
-    Some((n as i32, y0, y1))
+    let no = !small;
+    (
+        Reduced {
+            y0: T::select(small, x, y0),
+            y1: T::select(small, c(0.0), y1),
+            outside: outside & no,
+        },
+        odd & no,
+        high & no,
+    )
 }
 
 /// `sin(y0 + y1)` for `|y0 + y1| <= π/4`, `y1` the tail (fdlibm's `__kernel_sin`).
-#[inline]
-fn kernel_sin(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn kernel_sin<T: Real>(x: T, y: T) -> T {
     const S1: f64 = f64::from_bits(0xBFC5_5555_5555_5549);
     const S2: f64 = f64::from_bits(0x3F81_1111_1110_F8A6);
     const S3: f64 = f64::from_bits(0xBF2A_01A0_19C1_61D5);
     const S4: f64 = f64::from_bits(0x3EC7_1DE3_57B1_FE7D);
     const S5: f64 = f64::from_bits(0xBE5A_E5E6_8A2B_9CEB);
     const S6: f64 = f64::from_bits(0x3DE5_D93A_5ACF_D57C);
-    if y == 0.0 && x.abs() < 7.450_580_596_923_828e-9 {
-        // |x| < 2^-27: sin x = x to the bit (and -0 stays -0).
-        return x;
-    }
+    let c = T::splat;
     let z = x * x;
     let w = z * z;
-    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let r = c(S2) + z * (c(S3) + z * c(S4)) + z * w * (c(S5) + z * c(S6));
     let v = z * x;
-    if y == 0.0 {
-        x + v * (S1 + z * r)
-    } else {
-        x - ((z * (0.5 * y - v * r) - y) - v * S1)
-    }
+    let no_tail = y.eq(c(0.0));
+    let s = T::select(
+        no_tail,
+        x + v * (c(S1) + z * r),
+        x - ((z * (c(0.5) * y - v * r) - y) - v * c(S1)),
+    );
+    // |x| < 2^-27 without a tail: sin x = x to the bit (and -0 stays -0).
+    T::select(no_tail & x.abs().lt(c(7.450_580_596_923_828e-9)), x, s)
 }
 
 /// `cos(y0 + y1)` for `|y0 + y1| <= π/4`, `y1` the tail (fdlibm's `__kernel_cos`).
-#[inline]
-fn kernel_cos(x: f64, y: f64) -> f64 {
+#[inline(always)]
+fn kernel_cos<T: Real>(x: T, y: T) -> T {
     const C1: f64 = f64::from_bits(0x3FA5_5555_5555_554C);
     const C2: f64 = f64::from_bits(0xBF56_C16C_16C1_5177);
     const C3: f64 = f64::from_bits(0x3EFA_01A0_19CB_1590);
     const C4: f64 = f64::from_bits(0xBE92_7E4F_809C_52AD);
     const C5: f64 = f64::from_bits(0x3E21_EE9E_BDB4_B1C4);
     const C6: f64 = f64::from_bits(0xBDA8_FAE9_BE88_38D4);
+    let c = T::splat;
+    let one = c(1.0);
     let z = x * x;
     let w = z * z;
-    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    w + (((1.0 - w) - hz) + (z * r - x * y))
+    let r = z * (c(C1) + z * (c(C2) + z * c(C3))) + w * w * (c(C4) + z * (c(C5) + z * c(C6)));
+    let hz = c(0.5) * z;
+    let w = one - hz;
+    w + (((one - w) - hz) + (z * r - x * y))
 }
 
 #[cfg(test)]

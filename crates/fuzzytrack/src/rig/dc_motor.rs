@@ -25,6 +25,7 @@
 //! ```
 
 use crate::error::{Broken, ParamError, check, first};
+use crate::numeric::Real;
 
 /// DC motor parameters (motor side of the gear).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,7 +68,7 @@ impl DcMotorParams {
     #[inline]
     #[must_use]
     pub fn static_current(&self, v: f64, w_m: f64) -> f64 {
-        (v - self.back_emf_constant * w_m) / self.resistance
+        static_current(v, w_m, self.back_emf_constant, self.resistance)
     }
 
     /// `di/dt` [A/s] for `L > 0`.
@@ -82,6 +83,13 @@ impl DcMotorParams {
     pub fn electrical_time_constant(&self) -> f64 {
         self.inductance / self.resistance
     }
+}
+
+/// Quasi-static current `(v - K_e w_m) / R` for one lane (`f64`) or several (see
+/// [`crate::numeric::lanes`]).
+#[inline(always)]
+pub fn static_current<T: Real>(v: T, w_m: T, back_emf: T, resistance: T) -> T {
+    (v - back_emf * w_m) / resistance
 }
 
 /// A gear-motor's rated point at the output shaft and the assumptions that complete it.

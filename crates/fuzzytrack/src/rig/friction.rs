@@ -21,6 +21,7 @@
 //! [`crate::numeric::tanh`]): this is the twin's hottest code.
 
 use crate::error::{Broken, ParamError, check, first};
+use crate::numeric::{Real, exp_lanes, tanh_lanes};
 
 /// How friction handles zero velocity.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -103,11 +104,19 @@ impl FrictionParams {
     /// Magnitude of the sliding (Coulomb + Stribeck) part at speed `v`, before its sign.
     #[inline]
     fn sliding_level(&self, v: f64) -> f64 {
-        if self.stiction > self.coulomb {
-            let r = v / self.stribeck_velocity;
-            self.coulomb + (self.stiction - self.coulomb) * crate::numeric::exp(-r * r)
-        } else {
-            self.coulomb
+        self.lanes().sliding_level(v)
+    }
+
+    /// The parameters of the friction law as numbers of a [`Real`] type (one lane).
+    #[inline]
+    #[must_use]
+    pub fn lanes(&self) -> FrictionLanes<f64> {
+        FrictionLanes {
+            viscous: self.viscous,
+            coulomb: self.coulomb,
+            stiction: self.stiction,
+            stribeck_velocity: self.stribeck_velocity,
+            zero_velocity: self.zero_velocity,
         }
     }
 
@@ -116,26 +125,19 @@ impl FrictionParams {
     #[inline]
     #[must_use]
     pub fn torque(&self, v: f64) -> f64 {
-        let level = self.sliding_level(v);
-        let dir = match self.model {
-            FrictionModel::Smooth => {
-                if level == 0.0 {
-                    0.0
-                } else {
-                    crate::numeric::tanh(v / self.zero_velocity)
-                }
-            }
+        match self.model {
+            FrictionModel::Smooth => self.lanes().smooth_torque(v),
             FrictionModel::StickSlip => {
-                if v > 0.0 {
+                let dir = if v > 0.0 {
                     1.0
                 } else if v < 0.0 {
                     -1.0
                 } else {
                     0.0
-                }
+                };
+                self.sliding_level(v) * dir + self.viscous * v
             }
-        };
-        level * dir + self.viscous * v
+        }
     }
 
     /// Sliding friction [N m] of a joint breaking away at speed `v` (inside the stick band)
@@ -154,6 +156,54 @@ impl FrictionParams {
         self.model == FrictionModel::StickSlip
             && self.stiction > 0.0
             && v.abs() < self.zero_velocity
+    }
+}
+
+/// The numbers of [`FrictionParams`] for one lane (`f64`) or several (see
+/// [`crate::numeric::lanes`]): the smooth law written once for both.
+#[derive(Debug, Clone, Copy)]
+pub struct FrictionLanes<T> {
+    /// `b` [N m s/rad].
+    pub viscous: T,
+    /// `F_c` [N m].
+    pub coulomb: T,
+    /// `F_s` [N m].
+    pub stiction: T,
+    /// `v_s` [rad/s].
+    pub stribeck_velocity: T,
+    /// `v_eps` [rad/s].
+    pub zero_velocity: T,
+}
+
+impl<T: Real> FrictionLanes<T> {
+    /// `F_c + (F_s - F_c) exp(-(v / v_s)²)`, or `F_c` where `F_s <= F_c`.
+    #[inline(always)]
+    pub fn sliding_level(&self, v: T) -> T {
+        let r = v / self.stribeck_velocity;
+        let stribeck = self.coulomb + (self.stiction - self.coulomb) * exp_lanes(-r * r);
+        T::select(self.stiction.gt(self.coulomb), stribeck, self.coulomb)
+    }
+
+    /// The smooth law's torque at speed `v`: `F(v) tanh(v / v_eps) + b v` (the `tanh` taken
+    /// as 0 where the sliding level is 0).
+    #[inline(always)]
+    pub fn smooth_torque(&self, v: T) -> T {
+        let zero = T::splat(0.0);
+        let level = self.sliding_level(v);
+        let dir = T::select(level.eq(zero), zero, tanh_lanes(v / self.zero_velocity));
+        level * dir + self.viscous * v
+    }
+
+    /// The lanes of `lanes`, parameter by parameter.
+    #[inline]
+    pub fn gather(lanes: [&FrictionLanes<f64>; 4], pack: impl Fn([f64; 4]) -> T) -> Self {
+        Self {
+            viscous: pack(lanes.map(|f| f.viscous)),
+            coulomb: pack(lanes.map(|f| f.coulomb)),
+            stiction: pack(lanes.map(|f| f.stiction)),
+            stribeck_velocity: pack(lanes.map(|f| f.stribeck_velocity)),
+            zero_velocity: pack(lanes.map(|f| f.zero_velocity)),
+        }
     }
 }
 

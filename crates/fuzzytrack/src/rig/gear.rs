@@ -20,6 +20,7 @@
 //! ```
 
 use crate::error::{Broken, ParamError, check, first};
+use crate::numeric::Real;
 
 /// Gear parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,16 +68,42 @@ impl GearParams {
     #[inline]
     #[must_use]
     pub fn coupling_torque(&self, theta: f64, theta_d: f64, q: f64, qd: f64) -> f64 {
-        let half = 0.5 * self.backlash;
+        self.contact().coupling_torque(theta, theta_d, q, qd)
+    }
+
+    /// The contact's numbers for the law written over [`Real`] (one lane).
+    #[inline]
+    #[must_use]
+    pub fn contact(&self) -> Contact<f64> {
+        Contact {
+            half: 0.5 * self.backlash,
+            stiffness: self.stiffness,
+            damping: self.damping,
+        }
+    }
+}
+
+/// The backlash contact for one lane (`f64`) or several (see [`crate::numeric::lanes`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Contact<T> {
+    /// Half the backlash width `b/2` [rad].
+    pub half: T,
+    /// `k` [N m/rad].
+    pub stiffness: T,
+    /// `c` [N m s/rad].
+    pub damping: T,
+}
+
+impl<T: Real> Contact<T> {
+    /// `tau_c` of the module doc: 0 in the gap.
+    #[inline(always)]
+    pub fn coupling_torque(&self, theta: T, theta_d: T, q: T, qd: T) -> T {
         let delta = theta - q;
-        let d_eff = if delta > half {
-            delta - half
-        } else if delta < -half {
-            delta + half
-        } else {
-            return 0.0;
-        };
-        self.stiffness * d_eff + self.damping * (theta_d - qd)
+        let above = delta.gt(self.half);
+        let below = delta.lt(-self.half);
+        let d_eff = T::select(above, delta - self.half, delta + self.half);
+        let torque = self.stiffness * d_eff + self.damping * (theta_d - qd);
+        T::select(above | below, torque, T::splat(0.0))
     }
 }
 

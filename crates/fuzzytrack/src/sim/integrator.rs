@@ -11,6 +11,8 @@
 //!                   k2 = f(x + h/2 k1), k3 = f(x + h/2 k2), k4 = f(x + h k3)
 //! ```
 
+use crate::numeric::Real;
+
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Integrator {
@@ -110,27 +112,40 @@ impl IntegratorWorkspace {
 
 /// One classic RK4 step of length `h` on a fixed-size state: the arithmetic of
 /// [`IntegratorWorkspace::step`] with [`Integrator::Rk4`], operation for operation (the same
-/// bits), on arrays the compiler keeps in registers. Does not allocate.
+/// bits), on arrays the compiler keeps in registers; of one plant (`T = f64`) or of several
+/// in lanes (see [`crate::numeric::lanes`]). Does not allocate.
 ///
 /// # Errors
 /// The first error `f` returns; `x` is then left unchanged.
-#[inline]
-pub fn rk4_step<const N: usize, E>(
-    h: f64,
-    x: &mut [f64; N],
-    mut f: impl FnMut(&[f64; N], &mut [f64; N]) -> Result<(), E>,
+#[inline(always)]
+pub fn rk4_step<T: Real, const N: usize, E>(
+    h: T,
+    x: &mut [T; N],
+    mut f: impl FnMut(&[T; N], &mut [T; N]) -> Result<(), E>,
 ) -> Result<(), E> {
-    let axpy = |a: f64, k: &[f64; N]| std::array::from_fn(|i| x[i] + a * k[i]);
-    let (mut k1, mut k2, mut k3, mut k4) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    let c = T::splat;
+    let (mut k1, mut k2, mut k3, mut k4) = ([c(0.0); N], [c(0.0); N], [c(0.0); N], [c(0.0); N]);
     f(x, &mut k1)?;
-    f(&axpy(0.5 * h, &k1), &mut k2)?;
-    f(&axpy(0.5 * h, &k2), &mut k3)?;
-    f(&axpy(h, &k3), &mut k4)?;
-    let h6 = h / 6.0;
+    f(&axpy_array(x, c(0.5) * h, &k1), &mut k2)?;
+    f(&axpy_array(x, c(0.5) * h, &k2), &mut k3)?;
+    f(&axpy_array(x, h, &k3), &mut k4)?;
+    let h6 = h / c(6.0);
     for i in 0..N {
-        x[i] += h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        x[i] = x[i] + h6 * (k1[i] + c(2.0) * (k2[i] + k3[i]) + k4[i]);
     }
     Ok(())
+}
+
+/// `x + a k`. A function that always inlines, with a loop: a closure or `array::from_fn`
+/// would not inline into the callers compiled for AVX2 (`hardware::twin_lanes`), and then
+/// neither would its lanes' arithmetic.
+#[inline(always)]
+fn axpy_array<T: Real, const N: usize>(x: &[T; N], a: T, k: &[T; N]) -> [T; N] {
+    let mut out = *x;
+    for i in 0..N {
+        out[i] = x[i] + a * k[i];
+    }
+    out
 }
 
 /// `out = x + a k`.

@@ -31,7 +31,7 @@ pub use control_loop::{ControlLoop, LogSink, NoLog, ReadPhase, Reads, Row, Start
 pub use integrator::{Integrator, IntegratorWorkspace};
 pub use log::{Channel, Log};
 pub use outcome::{DivergenceCause, Outcome, StopReason};
-pub use plant::{Plant, PlantData, StateLayout, TwoLink};
+pub use plant::{Plant, PlantData, StateLayout, TwoLink, TwoLinkOf};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -315,6 +315,12 @@ impl<D: Dynamics> Simulation<D> {
         cancel: Option<&AtomicBool>,
     ) -> Result<Outcome, DofMismatch> {
         run_into_until(&mut self.control, &mut self.twin, controller, sink, cancel)
+    }
+
+    /// The controller side and the twin, each borrowed mutably (a runner that drives the
+    /// loop's phases itself, such as the study's lockstep).
+    pub fn parts_mut(&mut self) -> (&mut ControlLoop, &mut Twin<D>) {
+        (&mut self.control, &mut self.twin)
     }
 
     /// Makes room in the log for a whole run (once).

@@ -24,8 +24,14 @@
 
 use nalgebra::DMatrix;
 
-use crate::model::{Dynamics, DynamicsError, Planar2, cholesky_in_place, cholesky_solve_in_place};
-use crate::rig::{ActuatorParams, FrictionParams, JointRigParams, RigParams};
+use crate::model::{
+    Dynamics, DynamicsError, Planar2Terms, cholesky_in_place, cholesky_solve_in_place,
+};
+use crate::numeric::Real;
+use crate::rig::dc_motor::static_current;
+use crate::rig::friction::FrictionLanes;
+use crate::rig::gear::Contact;
+use crate::rig::{ActuatorParams, JointRigParams, RigParams};
 
 /// Offsets of the state blocks.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,41 +83,103 @@ impl StateLayout {
 /// (`N = 8`, the layout of [`StateLayout`] without a current block). The arithmetic is that of
 /// the general path, operation for operation, so the results are the same to the bit
 /// (`tests/sim_fast_path.rs`).
+///
+/// Its numbers are of a [`Real`] type: `TwoLink` (`f64`) is one plant; four plants of the same
+/// shape ([`TwoLinkOf::gather`]) step together in the four lanes of an AVX2 register, each
+/// lane the one plant's arithmetic to the bit (see [`crate::numeric::lanes`]).
 #[derive(Debug, Clone)]
-pub struct TwoLink {
-    arm: Planar2,
-    drives: [TwoLinkDrive; 2],
-    armature: [f64; 2],
-    friction: [Option<FrictionParams>; 2],
+pub struct TwoLinkOf<T> {
+    arm: Planar2Terms<T>,
+    drives: [TwoLinkDrive<T>; 2],
+    armature: [T; 2],
+    friction: [Option<FrictionLanes<T>>; 2],
     /// State length: 4, or 8 with the rotor block.
     len: usize,
 }
 
+/// One plant on the fast path.
+pub type TwoLink = TwoLinkOf<f64>;
+
 /// What turns a joint's held drive output into joint torque on the fast path.
 #[derive(Debug, Clone, Copy)]
-enum TwoLinkDrive {
+enum TwoLinkDrive<T> {
     /// A torque drive: `tau = v`.
     Torque,
     /// A DC motor behind a rigid gear, quasi-static current: `tau = k_v v - k_w qd`.
-    Motor { k_v: f64, k_w: f64 },
+    Motor { k_v: T, k_w: T },
     /// A DC motor behind a gear with backlash, quasi-static current (see [`crate::rig::gear`]).
-    Backlash {
-        motor: crate::rig::DcMotorParams,
-        gear: crate::rig::GearParams,
-        /// `N K_t` [N m/A at the joint].
-        torque_per_amp: f64,
-        /// `N² J_m` [kg m²].
-        rotor_inertia: f64,
-    },
+    Backlash(BacklashDrive<T>),
 }
 
-impl TwoLink {
+/// A DC motor behind a gear with backlash, its rotor a body of its own.
+#[derive(Debug, Clone, Copy)]
+struct BacklashDrive<T> {
+    /// `K_e` [V s/rad].
+    back_emf: T,
+    /// `R` [ohm].
+    resistance: T,
+    /// `N`.
+    ratio: T,
+    contact: Contact<T>,
+    /// `N K_t` [N m/A at the joint].
+    torque_per_amp: T,
+    /// `N² J_m` [kg m²].
+    rotor_inertia: T,
+}
+
+impl<T: Copy> BacklashDrive<T> {
+    /// The numbers, in a fixed order (for [`TwoLinkOf::gather`]).
+    fn to_array(self) -> [T; 8] {
+        let c = self.contact;
+        [
+            self.back_emf,
+            self.resistance,
+            self.ratio,
+            c.half,
+            c.stiffness,
+            c.damping,
+            self.torque_per_amp,
+            self.rotor_inertia,
+        ]
+    }
+
+    /// The inverse of [`BacklashDrive::to_array`].
+    fn from_array(
+        [
+            back_emf,
+            resistance,
+            ratio,
+            half,
+            stiffness,
+            damping,
+            torque_per_amp,
+            rotor_inertia,
+        ]: [T; 8],
+    ) -> Self {
+        Self {
+            back_emf,
+            resistance,
+            ratio,
+            contact: Contact {
+                half,
+                stiffness,
+                damping,
+            },
+            torque_per_amp,
+            rotor_inertia,
+        }
+    }
+}
+
+impl<T> TwoLinkOf<T> {
     /// State length of this path: 4, or 8 when some gear has backlash.
     #[must_use]
     pub fn state_len(&self) -> usize {
         self.len
     }
+}
 
+impl TwoLink {
     /// `dx = f(x)` under the held drive outputs `drive`, as [`Plant::derivative`], for the
     /// state length `N` = [`TwoLink::state_len`]. Does not allocate.
     ///
@@ -127,51 +195,135 @@ impl TwoLink {
         x: &[f64; N],
         dx: &mut [f64; N],
     ) -> Result<(), DynamicsError> {
+        if self.derivative_lanes(drive, x, dx) {
+            return Ok(());
+        }
+        // The reason, for the message: the pivot that is not positive.
+        let ((m11, m12, m22), _) = self.arm.mass_and_bias([x[0], x[1]], [x[2], x[3]]);
+        let (a11, a22) = (m11 + self.armature[0], m22 + self.armature[1]);
+        solve_2x2(a11, m12, a22, [0.0, 0.0]).map(|_| ())
+    }
+
+    /// Whether `self` and `other` step the same way in lanes of one register: the same drive
+    /// kinds, friction on the same joints, gravity or not, the same state length.
+    fn same_shape(&self, other: &Self) -> bool {
+        use std::mem::discriminant;
+        self.len == other.len
+            && self.arm.gravity == other.arm.gravity
+            && (0..2).all(|i| {
+                discriminant(&self.drives[i]) == discriminant(&other.drives[i])
+                    && self.friction[i].is_some() == other.friction[i].is_some()
+            })
+    }
+}
+
+impl<T: Real> TwoLinkOf<T> {
+    /// Four plants of the same shape in the lanes of `T` (`pack` puts four numbers into
+    /// lanes), or `None` when their shapes differ.
+    pub fn gather(plants: [&TwoLink; 4], pack: impl Fn([f64; 4]) -> T + Copy) -> Option<Self> {
+        if !plants.iter().all(|p| p.same_shape(plants[0])) {
+            return None;
+        }
+        let lanes = |f: &dyn Fn(&TwoLink) -> f64| pack(plants.map(f));
+        let arm = Planar2Terms {
+            a: lanes(&|p| p.arm.a),
+            b: lanes(&|p| p.arm.b),
+            d: lanes(&|p| p.arm.d),
+            g1: lanes(&|p| p.arm.g1),
+            g2: lanes(&|p| p.arm.g2),
+            gravity: plants[0].arm.gravity,
+        };
+        let drive = |i: usize| match plants[0].drives[i] {
+            TwoLinkDrive::Torque => TwoLinkDrive::Torque,
+            TwoLinkDrive::Motor { .. } => {
+                let pick = |k: usize| {
+                    pack(plants.map(|p| match p.drives[i] {
+                        TwoLinkDrive::Motor { k_v, k_w } => [k_v, k_w][k],
+                        _ => unreachable!("the same shape"),
+                    }))
+                };
+                TwoLinkDrive::Motor {
+                    k_v: pick(0),
+                    k_w: pick(1),
+                }
+            }
+            TwoLinkDrive::Backlash(_) => {
+                let each = plants.map(|p| match p.drives[i] {
+                    TwoLinkDrive::Backlash(b) => b.to_array(),
+                    _ => unreachable!("the same shape"),
+                });
+                let lanes = std::array::from_fn(|k| pack(each.map(|b| b[k])));
+                TwoLinkDrive::Backlash(BacklashDrive::from_array(lanes))
+            }
+        };
+        let friction = |i: usize| {
+            plants[0].friction[i].map(|_| {
+                let f = plants.map(|p| p.friction[i].as_ref().expect("the same shape"));
+                FrictionLanes::gather(f, pack)
+            })
+        };
+        Some(Self {
+            arm,
+            drives: [drive(0), drive(1)],
+            armature: [lanes(&|p| p.armature[0]), lanes(&|p| p.armature[1])],
+            friction: [friction(0), friction(1)],
+            len: plants[0].len,
+        })
+    }
+
+    /// `dx = f(x)` under the held drive outputs `drive`, lane by lane as
+    /// [`TwoLink::derivative`]; the lanes where the mass matrix is positive definite (where it
+    /// is not, `dx` is not meaningful). Does not allocate.
+    ///
+    /// # Panics
+    /// If `N` is not [`TwoLinkOf::state_len`].
+    #[inline(always)]
+    pub fn derivative_lanes<const N: usize>(
+        &self,
+        drive: &[T; 2],
+        x: &[T; N],
+        dx: &mut [T; N],
+    ) -> T::Mask {
         assert_eq!(N, self.len, "state length of the two-link fast path");
         let (q, qd) = ([x[0], x[1]], [x[2], x[3]]);
-        let mut rhs = [0.0; 2];
+        let mut rhs = [T::splat(0.0); 2];
         for i in 0..2 {
             rhs[i] = match &self.drives[i] {
                 TwoLinkDrive::Torque => drive[i],
-                TwoLinkDrive::Motor { k_v, k_w } => k_v * drive[i] - k_w * qd[i],
-                TwoLinkDrive::Backlash {
-                    motor,
-                    gear,
-                    torque_per_amp,
-                    rotor_inertia,
-                } => {
+                TwoLinkDrive::Motor { k_v, k_w } => *k_v * drive[i] - *k_w * qd[i],
+                TwoLinkDrive::Backlash(b) => {
                     // Plant::actuator_torque, with the rotor block at 4.
                     let (theta, w) = (x[4 + i], x[6 + i]);
-                    let current = motor.static_current(drive[i], gear.ratio * w);
-                    let tau_m = torque_per_amp * current;
-                    let tau_c = gear.coupling_torque(theta, w, q[i], qd[i]);
+                    let current = static_current(drive[i], b.ratio * w, b.back_emf, b.resistance);
+                    let tau_m = b.torque_per_amp * current;
+                    let tau_c = b.contact.coupling_torque(theta, w, q[i], qd[i]);
                     dx[4 + i] = w;
-                    dx[6 + i] = (tau_m - tau_c) / rotor_inertia;
+                    dx[6 + i] = (tau_m - tau_c) / b.rotor_inertia;
                     tau_c
                 }
             };
         }
-        let ((m11, m12, m22), (b1, b2)) = self.arm.mass_and_bias(&q, &qd);
+        let ((m11, m12, m22), (b1, b2)) = self.arm.mass_and_bias(q, qd);
         let bias = [b1, b2];
         let (a11, a22) = (m11 + self.armature[0], m22 + self.armature[1]);
         for i in 0..2 {
-            rhs[i] -= bias[i];
+            rhs[i] = rhs[i] - bias[i];
             if let Some(f) = &self.friction[i] {
-                rhs[i] -= f.torque(qd[i]);
+                rhs[i] = rhs[i] - f.smooth_torque(qd[i]);
             }
         }
-        let qdd = solve_2x2(a11, m12, a22, rhs)?;
+        let (qdd, ok) = solve_2x2_lanes(a11, m12, a22, rhs);
         dx[..4].copy_from_slice(&[qd[0], qd[1], qdd[0], qdd[1]]);
         if N == 8 {
             // Rotor slots of rigid-gear joints follow their joint.
             for i in 0..2 {
-                if !matches!(self.drives[i], TwoLinkDrive::Backlash { .. }) {
+                if !matches!(self.drives[i], TwoLinkDrive::Backlash(_)) {
                     dx[4 + i] = qd[i];
                     dx[6 + i] = qdd[i];
                 }
             }
         }
-        Ok(())
+        ok
     }
 }
 
@@ -250,18 +402,20 @@ impl<D: Dynamics> Plant<D> {
                     (ActuatorParams::DcMotor { motor, gear, .. }, None)
                         if gear.backlash > 0.0 && motor.inductance == 0.0 =>
                     {
-                        Some(TwoLinkDrive::Backlash {
-                            motor: *motor,
-                            gear: *gear,
+                        Some(TwoLinkDrive::Backlash(BacklashDrive {
+                            back_emf: motor.back_emf_constant,
+                            resistance: motor.resistance,
+                            ratio: gear.ratio,
+                            contact: gear.contact(),
                             torque_per_amp: gear.ratio * motor.torque_constant,
                             rotor_inertia: gear.reflected_inertia(motor.rotor_inertia),
-                        })
+                        }))
                     }
                     (ActuatorParams::DcMotor { .. }, None) => None,
                 };
-                let friction = |i: usize| friction[i].then_some(rig.joints[i].friction);
+                let friction = |i: usize| friction[i].then(|| rig.joints[i].friction.lanes());
                 Some(TwoLink {
-                    arm: *arm,
+                    arm: arm.terms(),
                     drives: [drive(0)?, drive(1)?],
                     armature: [armature[0], armature[1]],
                     friction: [friction(0), friction(1)],
@@ -563,13 +717,26 @@ fn solve_spd(a: &mut DMatrix<f64>, b: &mut [f64]) -> Result<(), DynamicsError> {
 /// A matrix that is not positive definite is reported as [`cholesky_in_place`] reports it:
 /// the first pivot that is not positive, `a11` or `a22 - a12² / a11 = det / a11`.
 #[inline]
-fn solve_2x2(a11: f64, a12: f64, a22: f64, [b1, b2]: [f64; 2]) -> Result<[f64; 2], DynamicsError> {
-    let det = a11 * a22 - a12 * a12;
-    if !(a11 > 0.0 && det > 0.0) {
+fn solve_2x2(a11: f64, a12: f64, a22: f64, b: [f64; 2]) -> Result<[f64; 2], DynamicsError> {
+    let (x, positive) = solve_2x2_lanes(a11, a12, a22, b);
+    if !positive {
+        let det = a11 * a22 - a12 * a12;
         return Err(DynamicsError::NotPositiveDefinite {
             pivot: usize::from(a11 > 0.0),
             value: if a11 > 0.0 { det / a11 } else { a11 },
         });
     }
-    Ok([(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det])
+    Ok(x)
+}
+
+/// [`solve_2x2`] lane by lane, with the lanes whose matrix is positive definite.
+#[inline(always)]
+fn solve_2x2_lanes<T: Real>(a11: T, a12: T, a22: T, [b1, b2]: [T; 2]) -> ([T; 2], T::Mask) {
+    let det = a11 * a22 - a12 * a12;
+    let zero = T::splat(0.0);
+    let positive = a11.gt(zero) & det.gt(zero);
+    (
+        [(a22 * b1 - a12 * b2) / det, (a11 * b2 - a12 * b1) / det],
+        positive,
+    )
 }

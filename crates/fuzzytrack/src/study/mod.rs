@@ -31,10 +31,11 @@
 //! Modules: [`spec`] (the `[study]` format), [`sample`] (generator, seeds, inverse CDFs,
 //! Latin hypercube), [`apply`] (key paths), [`stats`] (percentiles, bootstrap, Wilson,
 //! Wilcoxon), [`results`] (rows, journal, manifest, merge), [`summary`] (the report),
-//! [`run`] (parallel execution).
+//! [`run`] (parallel execution), [`lockstep`] (four trials at a time in SIMD lanes).
 
 pub mod apply;
 pub mod digits;
+pub mod lockstep;
 pub mod results;
 pub mod run;
 pub mod sample;

@@ -1,16 +1,20 @@
 //! Running trials in parallel on a rayon pool, results handed to the caller as they finish.
 //!
-//! Each worker builds its trial's scenario (one TOML table and one validated `Scenario` per
-//! trial), one `Simulation` for it, and runs every controller on that simulation in turn; the
-//! simulation loop itself allocates nothing. Results arrive in completion order on the
-//! calling thread, which alone writes files: what a trial produces does not depend on the
-//! thread that ran it, so results are the same for any thread count.
+//! The trials are taken four at a time, in the order given: each worker builds the group's
+//! scenarios (one TOML table and one validated `Scenario` per trial), one `Simulation` for
+//! each, and runs every controller on them in turn, the four trials in lockstep with their
+//! twins integrated in SIMD lanes ([`super::lockstep`]); the simulation loop itself allocates
+//! nothing. Results arrive in completion order on the calling thread, which alone writes
+//! files: what a trial produces does not depend on the thread that ran it, on the trials it
+//! ran beside, or on its lane (each lane is the trial's own arithmetic, to the bit), so results
+//! are the same for any thread count and any shard.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
 
 use rayon::prelude::*;
 
+use super::lockstep::LANES;
 use super::{Study, StudyError, TrialResult};
 
 /// The thread count to use: `jobs`, else `SLURM_CPUS_PER_TASK` when set to a positive
@@ -140,20 +144,23 @@ where
         let stop = &stop;
         let worker = scope.spawn(move || {
             pool.install(|| {
-                trials.par_iter().for_each_with(tx, |tx, &k| {
+                trials.par_chunks(LANES).for_each_with(tx, |tx, group| {
                     let cancelled = || cancel.is_some_and(|c| c.load(Ordering::Relaxed));
                     if stop.load(Ordering::Relaxed) || cancelled() {
                         return;
                     }
-                    let r = match study.run_trial_with(k, cancel) {
-                        Ok(Some(t)) => Ok(t),
-                        Ok(None) => return,
-                        Err(e) => Err(e),
-                    };
-                    if r.is_err() {
-                        stop.store(true, Ordering::Relaxed);
+                    match study.run_group(group, cancel) {
+                        Ok(Some(results)) => {
+                            for r in results {
+                                let _ = tx.send(Ok(r));
+                            }
+                        }
+                        Ok(None) => {}
+                        Err(e) => {
+                            stop.store(true, Ordering::Relaxed);
+                            let _ = tx.send(Err(e));
+                        }
                     }
-                    let _ = tx.send(r);
                 });
             });
         });

@@ -193,9 +193,11 @@ fn a_cancelled_study_stops_handing_over_trials() {
         0,
         "cancelled before"
     );
-    // Cancelled by the sink after the first trial: the trial in flight stops within 1024 of
-    // its 20000 periods, far sooner than the rest of the study could run.
-    let long = study(4, 20.0);
+    // Cancelled by the sink after the first trial: the trials in flight stop within 1024 of
+    // their 20000 periods, far sooner than the rest of the study could run. (The runner takes
+    // trials four at a time, in lockstep: the first four are handed over together, the next
+    // four are in flight when the flag is set, the last four never start.)
+    let long = study(12, 20.0);
     let seen = count(&long, &AtomicBool::new(false), 1);
     assert!(seen < long.trials, "{seen} trials handed over");
 }

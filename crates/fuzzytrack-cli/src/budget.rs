@@ -416,12 +416,18 @@ fn runs_need(scenario: &Scenario, controllers: &[&NamedController]) -> (u64, Vec
 
 /// The estimated size of the time series of `controllers` [bytes].
 fn csv_bytes(scenario: &Scenario, controllers: &[&NamedController]) -> u64 {
+    csv_bytes_every(scenario, controllers, 1)
+}
+
+/// [`csv_bytes`] of time series that keep every `every`-th sample (`--log-every`).
+fn csv_bytes_every(scenario: &Scenario, controllers: &[&NamedController], every: usize) -> u64 {
     let dof = scenario.rig.dof();
     let values: u64 = controllers
         .iter()
         .map(|c| 1 + ((fuzzytrack::sim::Channel::ALL.len() + internals(c)) * dof) as u64)
         .sum();
-    values * (scenario.sim.samples() as u64 + 1) * CSV_BYTES_PER_VALUE
+    let rows = scenario.sim.samples().div_ceil(every.max(1)) as u64 + 1;
+    values * rows * CSV_BYTES_PER_VALUE
 }
 
 /// The disk limit in force and where it comes from.
@@ -498,7 +504,8 @@ pub fn disk_limit(flag: Option<&str>, dest: &Path) -> Result<DiskLimit, CliError
 /// (streaming each time series into `dest` when `files` are written) fits the disk limit;
 /// warns of large time series. The memory limit, if given, is checked for a valid size: these
 /// runs keep no samples in memory. `one_at_a_time` gives the command that runs only the named
-/// controller, for the ways out.
+/// controller, for the ways out; `every` is `--log-every` (the time series keep every
+/// `every`-th sample).
 ///
 /// # Errors
 /// Bad input, with the estimate and the ways out, when it does not fit.
@@ -509,6 +516,7 @@ pub fn check_streamed(
     limits: (Option<&str>, Option<&str>),
     dest: &Path,
     one_at_a_time: &dyn Fn(&str) -> String,
+    every: usize,
 ) -> Result<(), CliError> {
     let (max_memory, max_disk) = limits;
     limit(max_memory)?;
@@ -518,7 +526,7 @@ pub fn check_streamed(
     let disk = disk_limit(max_disk, dest)?;
     let sizes: Vec<u64> = controllers
         .iter()
-        .map(|c| csv_bytes(scenario, &[*c]))
+        .map(|c| csv_bytes_every(scenario, &[*c], every))
         .collect();
     let need: u64 = sizes.iter().sum();
     let samples = scenario.sim.samples();
@@ -531,6 +539,18 @@ pub fn check_streamed(
             &mut ways,
         );
         smaller_ways(controllers, &sizes, disk.bytes, one_at_a_time, &mut ways);
+        // A thinner time series: the smallest K that fits, if one does.
+        let fits = |k: usize| csv_bytes_every(scenario, controllers, k) <= disk.bytes;
+        if let Some(k) = (1..=12)
+            .map(|p| 1usize << p)
+            .filter(|&k| k > every)
+            .find(|&k| fits(k))
+        {
+            ways.0.push(format!(
+                "a time series of one sample in {k}: --log-every {k} (the measures and \
+                 figures still use every sample)"
+            ));
+        }
         if disk.free.is_some_and(|f| need < f / 20 * 19) {
             let mib = need.div_ceil(1 << 20) + 1;
             let text = if mib >= 10 * 1024 {

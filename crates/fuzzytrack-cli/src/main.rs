@@ -141,6 +141,8 @@ struct CompareArgs {
     /// ten times the runs) and drop every digit they move by more than one unit.
     #[arg(long)]
     digits: bool,
+    #[command(flatten)]
+    log: timeseries::LogEvery,
 }
 
 #[derive(Args)]
@@ -165,6 +167,8 @@ struct RunArgs {
     study: Option<PathBuf>,
     #[command(flatten)]
     run: RunOptions,
+    #[command(flatten)]
+    log: timeseries::LogEvery,
 }
 
 #[derive(Subcommand)]
@@ -191,7 +195,7 @@ enum ScenarioCommand {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Compare(a) => commands::compare::run(&a.run, !a.no_figures, a.digits),
+        Command::Compare(a) => commands::compare::run(&a.run, !a.no_figures, a.digits, a.log.every),
         Command::Run(a) => match a.trial {
             Some(trial) => commands::run::run_trial(
                 &commands::run::TrialArgs {
@@ -200,10 +204,15 @@ fn main() -> ExitCode {
                     trials: a.trials,
                     seed: a.seed,
                     study: a.study.as_deref(),
+                    every: a.log.every,
                 },
                 &a.run,
             ),
-            None => commands::run::run(a.controller.as_deref().unwrap_or_default(), &a.run),
+            None => commands::run::run(
+                a.controller.as_deref().unwrap_or_default(),
+                &a.run,
+                a.log.every,
+            ),
         },
         Command::Sweep(a) => commands::sweep::run(&a),
         Command::Control(a) => commands::control::run(&a),

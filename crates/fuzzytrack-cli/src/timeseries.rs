@@ -9,6 +9,11 @@
 //! form that reads back to the same `f64` (Rust's `{}`, see [`crate::float_text`]). So the file
 //! loses nothing: [`replay_csv`] reads it back to the bit, `fuzzytrack identify` fits it, and
 //! a replay of the same run compares byte for byte.
+//!
+//! `--log-every K` ([`LogEvery`]) thins the file to samples `0, K, 2K, ...`: each kept line is
+//! the full file's line of that sample, byte for byte. Only the file is thinned: the measures
+//! and the figures still see every sample (they are other sinks of the same run), and
+//! `results.json` states the thinning.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -21,21 +26,64 @@ use crate::float_text;
 /// Bytes of text gathered before they are handed to the file.
 pub const CHUNK: usize = 1 << 16;
 
+/// `--log-every K`: how finely `run` and `compare` write their time series.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct LogEvery {
+    /// Write every K-th sample to the time series (timeseries-NAME.csv: samples 0, K, 2K,
+    /// ...), for a file K times smaller; the measures and the figures still use every
+    /// sample, and results.json states K.
+    #[arg(
+        long = "log-every",
+        value_name = "K",
+        default_value = "1",
+        value_parser = parse_every,
+        allow_negative_numbers = true,
+        conflicts_with = "no_files"
+    )]
+    pub every: usize,
+}
+
+/// A count of samples, 1 or more.
+fn parse_every(text: &str) -> Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(0) => Err("0 keeps no sample: give 1 (every sample) or more".into()),
+        Ok(k) => Ok(k),
+        Err(_) => Err(format!(
+            "{text:?} is not a whole number of samples: give 1 (every sample) or more"
+        )),
+    }
+}
+
 /// The CSV text of a run's rows, streamed to `out`.
 pub struct CsvStream<'a, W: Write> {
     out: W,
     scenario: &'a Scenario,
+    /// Every how many rows one is written (1: every row).
+    every: usize,
+    /// Rows seen so far.
+    rows: usize,
     text: Vec<u8>,
     /// The first write that failed; nothing is written after it.
     error: Option<std::io::Error>,
 }
 
 impl<'a, W: Write> CsvStream<'a, W> {
-    /// A stream of the time series of a run of `scenario` into `out`.
+    /// A stream of the time series of a run of `scenario` into `out`, every row.
     pub fn new(out: W, scenario: &'a Scenario) -> Self {
+        Self::every(out, scenario, 1)
+    }
+
+    /// A stream of rows `0, every, 2 every, ...` of a run of `scenario` into `out`.
+    ///
+    /// # Panics
+    /// If `every` is 0.
+    pub fn every(out: W, scenario: &'a Scenario, every: usize) -> Self {
+        assert!(every > 0, "a time series keeps at least every row");
         Self {
             out,
             scenario,
+            every,
+            rows: 0,
             text: Vec::with_capacity(CHUNK + 4096),
             error: None,
         }
@@ -67,14 +115,21 @@ impl<'a, W: Write> CsvStream<'a, W> {
 impl<W: Write> LogSink for CsvStream<'_, W> {
     /// The header line.
     fn begin(&mut self, dof: usize, internal_names: &'static [&'static str]) {
+        self.rows = 0;
         let header =
             fuzzytrack::scenario::report::timeseries_header(self.scenario, dof, internal_names);
         self.text.extend_from_slice(header.join(",").as_bytes());
         self.text.push(b'\n');
     }
 
-    /// The row's line; the buffer goes to the file once it holds [`CHUNK`] bytes.
+    /// The row's line (if it is one of the rows kept); the buffer goes to the file once it
+    /// holds [`CHUNK`] bytes.
     fn record(&mut self, row: &Row<'_>) {
+        let kept = self.rows.is_multiple_of(self.every);
+        self.rows += 1;
+        if !kept {
+            return;
+        }
         let text = &mut self.text;
         float_text::push_display(text, row.t);
         for values in row.channels() {

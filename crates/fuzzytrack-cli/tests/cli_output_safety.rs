@@ -478,6 +478,15 @@ fn a_run_too_large_for_the_disk_is_refused_with_ways_out_that_work() {
         } else if w.contains("fuzzytrack run") {
             // As printed, through the shell.
             run_hint(w, "e.g. ", d, &[("FUZZYTRACK_MAX_DISK", "12M")])
+        } else if w.contains("--log-every ") {
+            let k = value(w, "--log-every ");
+            limited(
+                &[
+                    &["compare", s.to_str().unwrap(), "--log-every", &k][..],
+                    &files,
+                ]
+                .concat(),
+            )
         } else if w.contains("--no-files") {
             limited(&["compare", s.to_str().unwrap(), "--no-files"])
         } else if w.contains("--max-disk ") {

@@ -12,9 +12,15 @@ use crate::timeseries::{self, CsvStream};
 use crate::trace::Trace;
 use crate::{CliError, RunOptions, plot, term};
 
-/// Runs the comparison and writes its outputs; with `digits`, also the perturbed runs that
-/// say how many digits of each measure the model supports.
-pub fn run(opts: &RunOptions, figures: bool, digits: bool) -> Result<ExitCode, CliError> {
+/// Runs the comparison and writes its outputs (the time series thinned to every `every`-th
+/// sample); with `digits`, also the perturbed runs that say how many digits of each measure
+/// the model supports.
+pub fn run(
+    opts: &RunOptions,
+    figures: bool,
+    digits: bool,
+    every: usize,
+) -> Result<ExitCode, CliError> {
     let scenario = super::scenario_for(opts)?;
     super::warn_setup(&scenario, true);
     let controllers: Vec<_> = scenario.controllers.iter().collect();
@@ -26,6 +32,7 @@ pub fn run(opts: &RunOptions, figures: bool, digits: bool) -> Result<ExitCode, C
         super::limits(opts),
         &dest,
         &super::one_controller(opts),
+        every,
     )?;
     // Refuse an existing folder before spending time on the runs.
     let out = if opts.no_files {
@@ -40,7 +47,7 @@ pub fn run(opts: &RunOptions, figures: bool, digits: bool) -> Result<ExitCode, C
         scenario.origin,
         if opts.ideal { ", idealised rig" } else { "" }
     ));
-    let (mut runs, series) = run_streaming(&scenario, &controllers, out.as_ref(), figures)?;
+    let (mut runs, series) = run_streaming(&scenario, &controllers, out.as_ref(), figures, every)?;
     if digits {
         term::note("fuzzytrack: rerunning under perturbations for --digits");
         report::add_spreads(&scenario, &mut runs);
@@ -67,9 +74,15 @@ pub enum Series {
     /// Each run's log ([`RunResult::log`]): the time series are written from it, the figures
     /// drawn from it.
     Logs,
-    /// Streamed into the output folder as the runs went ([`run_streaming`]); the figures are
-    /// drawn from these traces, one per run (none without figures).
-    Streamed(Vec<Trace>),
+    /// Streamed into the output folder as the runs went ([`run_streaming`]), thinned to every
+    /// `every`-th sample; the figures are drawn from `traces`, one per run (none without
+    /// figures), which saw every sample.
+    Streamed {
+        /// One per run, or none.
+        traces: Vec<Trace>,
+        /// Every how many samples a row of the time series was written.
+        every: usize,
+    },
 }
 
 /// What a run with files hands its rows to: its time series, streamed into the output folder,
@@ -99,9 +112,10 @@ impl LogSink for RunSink<'_> {
 /// Runs `controllers` of `scenario` as `compare`, `run` and `run --trial` do, in memory that
 /// does not depend on the runs' length: without an output folder each run keeps only its
 /// measures (computed as it goes); with one, each run also streams its time series into
-/// `timeseries-NAME.csv` as it goes ([`crate::timeseries`]) and, with `figures`, gathers what
-/// its figures draw ([`Trace`]; a run that ended early is traced again from its time series,
-/// read back).
+/// `timeseries-NAME.csv` as it goes ([`crate::timeseries`], every `every`-th sample) and, with
+/// `figures`, gathers what its figures draw from every sample ([`Trace`]; a run that ended
+/// early is traced again from its time series, read back, or, when that was thinned, run
+/// again: the run is deterministic).
 ///
 /// # Errors
 /// A time series cannot be written or read back.
@@ -110,16 +124,18 @@ pub fn run_streaming(
     controllers: &[&NamedController],
     out: Option<&OutputDir>,
     figures: bool,
+    every: usize,
 ) -> Result<(Vec<RunResult>, Series), CliError> {
     let Some(out) = out else {
         let runs = report::run_all_keeping(scenario, controllers, report::Record::Metrics);
-        return Ok((runs, Series::Streamed(Vec::new())));
+        let traces = Vec::new();
+        return Ok((runs, Series::Streamed { traces, every }));
     };
     let file = |name: &str| format!("timeseries-{name}.csv");
     let mut sinks = Vec::with_capacity(controllers.len());
     for c in controllers {
         sinks.push(RunSink {
-            csv: CsvStream::new(out.stream(&file(&c.name))?, scenario),
+            csv: CsvStream::every(out.stream(&file(&c.name))?, scenario, every),
             trace: figures.then(|| {
                 Trace::new(
                     scenario.sim.samples(),
@@ -131,7 +147,8 @@ pub fn run_streaming(
     }
     let mut runs = Vec::with_capacity(controllers.len());
     let mut traces = Vec::new();
-    for (run, sink) in report::run_all_into(scenario, controllers, sinks) {
+    let done = report::run_all_into(scenario, controllers, sinks);
+    for ((run, sink), c) in done.into_iter().zip(controllers) {
         let path = out.path(&file(&run.name));
         sink.csv
             .finish()
@@ -139,15 +156,19 @@ pub fn run_streaming(
         if let Some(trace) = sink.trace {
             traces.push(if trace.is_complete() {
                 trace
-            } else {
+            } else if every == 1 {
                 let mut again = trace.again();
                 timeseries::replay_csv(&path, trace.dof(), trace.internal_names(), &mut again)?;
+                again
+            } else {
+                let again = vec![trace.again()];
+                let (_, again) = report::run_all_into(scenario, &[*c], again).remove(0);
                 again
             });
         }
         runs.push(run);
     }
-    Ok((runs, Series::Streamed(traces)))
+    Ok((runs, Series::Streamed { traces, every }))
 }
 
 /// What every command that runs a scenario does with its runs: writes the output folder (if
@@ -162,7 +183,10 @@ pub fn finish(
     json_on_stdout: bool,
     figures: bool,
 ) -> Result<ExitCode, CliError> {
-    let results = report::results(scenario, ideal, runs);
+    let mut results = report::results(scenario, ideal, runs);
+    if let Series::Streamed { every, .. } = &series {
+        results.timeseries = fuzzytrack::scenario::report::TimeseriesInfo::every(scenario, *every);
+    }
     let json = serde_json::to_string_pretty(&results).context("cannot encode the results")?;
     if let Some(out) = out {
         write_series(&out, scenario, runs, &json, figures, series)?;
@@ -223,7 +247,7 @@ fn write_series(
     // Each run's time series and figure are independent of the others': write them on
     // every core.
     let traces = match series {
-        Series::Streamed(traces) => traces,
+        Series::Streamed { traces, .. } => traces,
         Series::Logs => {
             on_every_core(runs, |r| {
                 out.write_with(&format!("timeseries-{}.csv", r.name), |w| {
@@ -382,8 +406,8 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let out = OutputDir::create(&dir.path().join("o"), false).unwrap();
         let controllers: Vec<&NamedController> = scenario.controllers.iter().collect();
-        let (runs, series) = run_streaming(scenario, &controllers, Some(&out), true).unwrap();
-        let Series::Streamed(traces) = series else {
+        let (runs, series) = run_streaming(scenario, &controllers, Some(&out), true, 1).unwrap();
+        let Series::Streamed { traces, .. } = series else {
             panic!("streamed")
         };
         let whole = report::run_all(scenario, &controllers);

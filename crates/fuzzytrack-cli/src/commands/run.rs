@@ -17,8 +17,9 @@ fn bad(message: impl std::fmt::Display) -> CliError {
     CliError::BadInput(anyhow!("{message}"))
 }
 
-/// Runs one controller and writes its outputs.
-pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
+/// Runs one controller and writes its outputs (the time series thinned to every `every`-th
+/// sample).
+pub fn run(name: &str, opts: &RunOptions, every: usize) -> Result<ExitCode, CliError> {
     let scenario = super::scenario_for(opts)?;
     let controller = scenario
         .find_controller(name)
@@ -32,6 +33,7 @@ pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
         super::limits(opts),
         &dest,
         &super::one_controller(opts),
+        every,
     )?;
     let out = if opts.no_files {
         None
@@ -46,7 +48,7 @@ pub fn run(name: &str, opts: &RunOptions) -> Result<ExitCode, CliError> {
         if opts.ideal { ", idealised rig" } else { "" }
     ));
     let (runs, series) =
-        super::compare::run_streaming(&scenario, &[controller], out.as_ref(), true)?;
+        super::compare::run_streaming(&scenario, &[controller], out.as_ref(), true, every)?;
     term::note(&format!(
         "  {:<10} {} ({:.1} ms)",
         runs[0].name,
@@ -68,6 +70,8 @@ pub struct TrialArgs<'a> {
     pub seed: Option<u64>,
     /// `--study DIR`: the study folder to take trials, sampling, seed and scenario from.
     pub study: Option<&'a Path>,
+    /// `--log-every K`: the time series keep every K-th sample.
+    pub every: usize,
 }
 
 impl TrialArgs<'_> {
@@ -342,6 +346,7 @@ pub fn run_trial(t: &TrialArgs, opts: &RunOptions) -> Result<ExitCode, CliError>
         super::limits(opts),
         &dest,
         &|c| t.command(opts, Some(c)),
+        t.every,
     )?;
     let out = if opts.no_files {
         None
@@ -356,7 +361,7 @@ pub fn run_trial(t: &TrialArgs, opts: &RunOptions) -> Result<ExitCode, CliError>
         study.describe(&draws)
     ));
     let (runs, series) =
-        super::compare::run_streaming(&scenario, &controllers, out.as_ref(), true)?;
+        super::compare::run_streaming(&scenario, &controllers, out.as_ref(), true, t.every)?;
     for r in &runs {
         term::note(&format!("  {:<10} {}", r.name, r.outcome));
     }

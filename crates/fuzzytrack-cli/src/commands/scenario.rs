@@ -58,6 +58,7 @@ pub fn check(arg: &str) -> Result<ExitCode, CliError> {
         (None, None),
         &dest,
         &super::one_controller(&opts),
+        1,
     ) {
         term::note(&format!(
             "{} `fuzzytrack compare` would refuse it: {e:#}",

@@ -125,10 +125,15 @@ impl Controller for Flc {
     }
 
     fn update(&mut self, input: &ControlInput<'_>, command: &mut [f64]) {
-        let outputs = command.iter_mut().zip(&mut self.errors);
-        for (((u, kept), joint), (e, ed)) in outputs.zip(&self.joints).zip(input.errors()) {
-            *u = law(joint, e, ed);
-            *kept = [e, ed];
+        // Every slice cut to the joint count once: no check inside the loop.
+        let n = self.joints.len();
+        let (joints, kept, u) = (&self.joints[..n], &mut self.errors[..n], &mut command[..n]);
+        let (q_ref, q_meas) = (&input.q_ref[..n], &input.q_meas[..n]);
+        let (qd_ref, qd_est) = (&input.qd_ref[..n], &input.qd_est[..n]);
+        for i in 0..n {
+            let (e, ed) = (q_ref[i] - q_meas[i], qd_ref[i] - qd_est[i]);
+            u[i] = law(&joints[i], e, ed);
+            kept[i] = [e, ed];
         }
     }
 

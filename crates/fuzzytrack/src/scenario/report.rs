@@ -320,6 +320,35 @@ pub struct Results {
     pub metrics_window: Window,
     /// One entry per controller, in the scenario's order.
     pub controllers: Vec<ControllerResult>,
+    /// How the time series were thinned, when they were (`--log-every K`, K > 1); absent
+    /// when they hold every sample.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub timeseries: Option<TimeseriesInfo>,
+}
+
+/// The time series of a run thinned to every `every`-th sample.
+#[derive(Serialize)]
+pub struct TimeseriesInfo {
+    /// Every how many samples a row is kept: the rows are samples `0, every, 2 every, ...`.
+    pub every: usize,
+    /// Time between two rows [s]: `every` control periods.
+    pub row_period_s: f64,
+    /// What the thinning leaves alone.
+    pub note: &'static str,
+}
+
+impl TimeseriesInfo {
+    /// The time series of `scenario` thinned to every `every`-th sample; `None` for every
+    /// sample (`every` 1).
+    #[must_use]
+    pub fn every(scenario: &Scenario, every: usize) -> Option<Self> {
+        (every > 1).then_some(Self {
+            every,
+            row_period_s: every as f64 * scenario.sim.period,
+            note: "timeseries-NAME.csv keeps samples 0, every, 2 every, ...; the measures and \
+                   the figures are computed from every sample",
+        })
+    }
 }
 
 /// Which scenario ran.
@@ -535,6 +564,7 @@ pub fn results(scenario: &Scenario, ideal: bool, runs: &[RunResult]) -> Results 
                     .collect(),
             })
             .collect(),
+        timeseries: None,
     }
 }
 

@@ -143,9 +143,10 @@ fn rules_broken_in_one_section_and_one_joint_are_all_reported() {
 
 /// Every rule broken in one stage (three in the motor, two in the friction, two in the
 /// sensor) comes out together with the other stages', the other joint's and the other
-/// sections' (`[sim]`, `[initial]`, `[metrics]`), in one report: each with the key as
-/// written, the value with its unit, the rule and the line. Before, a stage stopped at its
-/// first broken rule, and a DAC resolution out of range hid every other stage.
+/// sections' (`[sim]`, `[initial]`, `[metrics]`, two gains of one controller), in one
+/// report: each with the key as written, the value with its unit, the rule and the line.
+/// Before, a stage stopped at its first broken rule, and a DAC resolution out of range hid
+/// every other stage.
 #[test]
 fn every_rule_of_every_stage_and_section_is_reported_at_once() {
     let text = paper_with(&[
@@ -170,6 +171,8 @@ fn every_rule_of_every_stage_and_section_is_reported_at_once() {
         ("qd_deg_s = [0.0, 0.0]", "qd_deg_s = [0.0]"),
         ("window_start = 2.0", "window_start = -2.0"),
         ("settling_fraction = 0.05", "settling_fraction = 2.0"),
+        ("kp = [40.0, 30.0]", "kp = [40.0, 30.0, 1.0]"),
+        ("kd = [0.01, 0.005]", "kd = [0.01]"),
     ]);
     let o = check(&text);
     assert_eq!(o.status.code(), Some(2));
@@ -229,6 +232,14 @@ fn every_rule_of_every_stage_and_section_is_reported_at_once() {
         (
             "metrics.settling_fraction = 2: must lie between 0 and 1",
             "settling_fraction",
+        ),
+        (
+            "controller[0].kp = 3 values: must have one value per joint (2)",
+            "kp = [40.0, 30.0, 1.0]",
+        ),
+        (
+            "controller[0].kd = 1 value: must have one value per joint (2)",
+            "kd = [0.01]",
         ),
     ];
     for (problem, line) in expected {

@@ -681,7 +681,8 @@ pub(super) fn default_name(kind: &str) -> &'static str {
     }
 }
 
-/// Every controller, or every controller's first error.
+/// Every controller, or every controller's errors: every gain of the wrong length, else the
+/// first rule its law breaks.
 pub(super) fn controllers(
     cs: &[ControllerSection],
     truth: &Robot,
@@ -699,7 +700,14 @@ pub(super) fn controllers(
     let mut out: Vec<NamedController> = Vec::with_capacity(cs.len());
     for (idx, c) in cs.iter().enumerate() {
         let at = format!("controller[{idx}]");
-        let pj = |key: &str, v: &PerJoint| per_joint(key, v, n);
+        // Every gain's length is checked (a wrong one stands in as zeros until reported).
+        let short = std::cell::RefCell::new(Vec::<ParamError>::new());
+        let pj = |key: &str, v: &PerJoint| -> Result<Vec<f64>, ParamError> {
+            Ok(per_joint(key, v, n).unwrap_or_else(|e| {
+                short.borrow_mut().push(e);
+                vec![0.0; n]
+            }))
+        };
         let built = (|| -> Result<(String, ControllerSpec), ParamError> {
             Ok(match c {
                 ControllerSection::Pd { name, kp, kd } => (
@@ -877,6 +885,14 @@ pub(super) fn controllers(
                 }
             })
         })();
+        let short = short.into_inner();
+        if !short.is_empty() {
+            errors.extend(short.into_iter().map(|e| e.within(&at)));
+            if let Err(e) = built {
+                errors.push(e.within(&at));
+            }
+            continue;
+        }
         let (name, spec) = match built {
             Ok(x) => x,
             Err(e) => {

@@ -36,60 +36,31 @@ use crate::error::ParamError;
 use crate::hardware::daq::{Aref, DaqConfig, DaqSide};
 
 /// `[daq]` in the key table (`fuzzytrack scenario keys daq`).
+#[rustfmt::skip]
 pub const KEYS: Section = Section {
     id: "daq",
     path: "daq",
     doc: "how a data-acquisition card is wired to the arm, for `control --rig comedi` \
           (absent: no card); a number applies to every joint, a list gives one per joint",
     keys: &[
-        req(
-            "device",
-            Ty::Str,
-            "",
-            "the card's device file, e.g. \"/dev/comedi0\"",
-        ),
-        req(
-            "input",
-            Ty::Table("daq.input"),
-            "",
-            "the position sensors: analog input",
-        ),
-        req(
-            "output",
-            Ty::Table("daq.output"),
-            "",
-            "the drives: analog output",
-        ),
+        req("device", Ty::Str, "", "the card's device file, e.g. \"/dev/comedi0\""),
+        req("input", Ty::Table("daq.input"), "", "the position sensors: analog input"),
+        req("output", Ty::Table("daq.output"), "", "the drives: analog output"),
     ],
     tag: None,
 };
 
 /// The keys `[daq.input]` and `[daq.output]` share, before the side's own two.
+#[rustfmt::skip]
 const SIDE: [Key; 4] = [
     req("subdevice", Ty::Int, "", "subdevice number on the card"),
-    req(
-        "channels",
-        Ty::Numbers,
-        "",
-        "one channel per joint, joint 1 first",
-    ),
-    opt(
-        "range",
-        Ty::Int,
-        "",
-        "0",
-        "index in the card's range table of the subdevice",
-    ),
-    opt(
-        "aref",
-        Ty::Choice(&["ground", "common", "diff", "other"]),
-        "",
-        "\"ground\"",
-        "analog reference: single-ended (ground), common, differential or other",
-    ),
+    req("channels", Ty::Numbers, "", "one channel per joint, joint 1 first"),
+    opt("range", Ty::Int, "", "0", "index in the card's range table of the subdevice"),
+    opt("aref", Ty::Choice(&["ground", "common", "diff", "other"]), "", "\"ground\"", "analog reference: single-ended (ground), common, differential or other"),
 ];
 
 /// `[daq.input]` in the key table.
+#[rustfmt::skip]
 pub const INPUT_KEYS: Section = Section {
     id: "daq.input",
     path: "daq.input",
@@ -99,23 +70,14 @@ pub const INPUT_KEYS: Section = Section {
         SIDE[1],
         SIDE[2],
         SIDE[3],
-        req(
-            "volts_per_deg",
-            Ty::PerJoint,
-            "V/deg",
-            "the sensor's gain; negative if the volts fall as q rises",
-        ),
-        req(
-            "offset_volts",
-            Ty::PerJoint,
-            "V",
-            "volts read with the joint at q = 0",
-        ),
+        req("volts_per_deg", Ty::PerJoint, "V/deg", "the sensor's gain; negative if the volts fall as q rises"),
+        req("offset_volts", Ty::PerJoint, "V", "volts read with the joint at q = 0"),
     ],
     tag: None,
 };
 
 /// `[daq.output]` in the key table.
+#[rustfmt::skip]
 pub const OUTPUT_KEYS: Section = Section {
     id: "daq.output",
     path: "daq.output",
@@ -126,18 +88,8 @@ pub const OUTPUT_KEYS: Section = Section {
         SIDE[1],
         SIDE[2],
         SIDE[3],
-        req(
-            "volts_per_command",
-            Ty::PerJoint,
-            "V per command unit",
-            "output volts per unit of command (1: commands are volts)",
-        ),
-        req(
-            "offset_volts",
-            Ty::PerJoint,
-            "V",
-            "output volts at the zero command (nulls a drive's offset)",
-        ),
+        req("volts_per_command", Ty::PerJoint, "V per command unit", "output volts per unit of command (1: commands are volts)"),
+        req("offset_volts", Ty::PerJoint, "V", "output volts at the zero command (nulls a drive's offset)"),
     ],
     tag: None,
 };

@@ -237,85 +237,43 @@ pub fn find(file: &toml::Table, path: &str) -> Option<&'static Key> {
 }
 
 /// The file.
+#[rustfmt::skip]
 pub const ROOT: Section = Section {
     id: "root",
     path: "",
     doc: "a scenario file",
     keys: &[
-        req(
-            "scenario",
-            Ty::Table("scenario"),
-            "",
-            "name and description",
-        ),
+        req("scenario", Ty::Table("scenario"), "", "name and description"),
         req("sim", Ty::Table("sim"), "", "run settings"),
         req("robot", Ty::Table("robot"), "", "the true robot"),
-        opt(
-            "rig",
-            Ty::Table("rig"),
-            "",
-            "an ideal torque-driven rig",
-            "the hardware of the joints",
-        ),
+        opt("rig", Ty::Table("rig"), "", "an ideal torque-driven rig", "the hardware of the joints"),
         req("trajectory", Ty::Table("trajectory"), "", "the reference"),
         req("initial", Ty::Table("initial"), "", "the initial state"),
         req("metrics", Ty::Table("metrics"), "", "performance measures"),
-        req(
-            "controller",
-            Ty::Table("controller"),
-            "",
-            "the controllers to compare ([[controller]], one table each)",
-        ),
-        opt(
-            "study",
-            Ty::Table("study"),
-            "",
-            "none",
-            "a robustness study (`fuzzytrack sweep`)",
-        ),
-        opt(
-            "safety",
-            Ty::Table("safety"),
-            "",
-            "none (nothing checked)",
-            "the safety supervisor's limits",
-        ),
-        opt(
-            "daq",
-            Ty::Table("daq"),
-            "",
-            "none (no card)",
-            "how a DAQ card is wired to the arm, for `control --rig comedi`",
-        ),
-        opt(
-            "tune",
-            Ty::Table("tune"),
-            "",
-            "none",
-            "gain-tuning settings (`fuzzytrack tune`)",
-        ),
+        req("controller", Ty::Table("controller"), "", "the controllers to compare ([[controller]], one table each)"),
+        opt("study", Ty::Table("study"), "", "none", "a robustness study (`fuzzytrack sweep`)"),
+        opt("safety", Ty::Table("safety"), "", "none (nothing checked)", "the safety supervisor's limits"),
+        opt("daq", Ty::Table("daq"), "", "none (no card)", "how a DAQ card is wired to the arm, for `control --rig comedi`"),
+        opt("tune", Ty::Table("tune"), "", "none", "gain-tuning settings (`fuzzytrack tune`)"),
     ],
     tag: None,
 };
 
 /// `[scenario]`
+#[rustfmt::skip]
 pub const META: Section = Section {
     id: "scenario",
     path: "scenario",
     doc: "name and description",
     keys: &[
-        req(
-            "name",
-            Ty::Str,
-            "",
-            "short name, used for the output folder",
-        ),
+        req("name", Ty::Str, "", "short name, used for the output folder"),
         opt("description", Ty::Str, "", "\"\"", "one line"),
     ],
     tag: None,
 };
 
 /// `[sim]`
+#[rustfmt::skip]
 pub const SIM: Section = Section {
     id: "sim",
     path: "sim",
@@ -323,64 +281,25 @@ pub const SIM: Section = Section {
     keys: &[
         req("duration", Ty::Num, "s", "run length"),
         req("period", Ty::Num, "s", "control period"),
-        req(
-            "substeps",
-            Ty::Int,
-            "",
-            "integration steps per control period",
-        ),
-        req(
-            "integrator",
-            Ty::Choice(&["rk4", "heun", "euler"]),
-            "",
-            "integration method",
-        ),
-        req(
-            "computation_delay",
-            Ty::Bool,
-            "",
-            "apply each command one period late",
-        ),
+        req("substeps", Ty::Int, "", "integration steps per control period"),
+        req("integrator", Ty::Choice(&["rk4", "heun", "euler"]), "", "integration method"),
+        req("computation_delay", Ty::Bool, "", "apply each command one period late"),
         req("seed", Ty::Int, "", "seed of the sensor-noise generator"),
-        req(
-            "runaway_position",
-            Ty::Num,
-            "rad",
-            "|q| beyond this ends the run",
-        ),
-        req(
-            "runaway_velocity",
-            Ty::Num,
-            "rad/s",
-            "|qd| beyond this ends the run",
-        ),
+        req("runaway_position", Ty::Num, "rad", "|q| beyond this ends the run"),
+        req("runaway_velocity", Ty::Num, "rad/s", "|qd| beyond this ends the run"),
     ],
     tag: None,
 };
 
-const GRAVITY3: Key = opt(
-    "gravity",
-    Ty::List(3),
-    "m/s^2",
-    "the file's, or [0, 0, -9.81]",
-    "gravity in the base frame",
-);
-const ARMATURE: Key = opt(
-    "armature",
-    Ty::PerJoint,
-    "kg m^2",
-    "the file's",
-    "reflected rotor inertia per joint",
-);
-const PAYLOAD_KEY: Key = opt(
-    "payload",
-    Ty::Table("payload"),
-    "",
-    "none",
-    "a point mass on the last link",
-);
+#[rustfmt::skip]
+const GRAVITY3: Key = opt("gravity", Ty::List(3), "m/s^2", "the file's, or [0, 0, -9.81]", "gravity in the base frame");
+#[rustfmt::skip]
+const ARMATURE: Key = opt("armature", Ty::PerJoint, "kg m^2", "the file's", "reflected rotor inertia per joint");
+#[rustfmt::skip]
+const PAYLOAD_KEY: Key = opt("payload", Ty::Table("payload"), "", "none", "a point mass on the last link");
 
 /// `[robot]`
+#[rustfmt::skip]
 pub const ROBOT: Section = Section {
     id: "robot",
     path: "robot",
@@ -395,43 +314,16 @@ pub const ROBOT: Section = Section {
                     req("mass", Ty::List(2), "kg", "link masses"),
                     req("length", Ty::List(2), "m", "link lengths"),
                     req("com", Ty::List(2), "m", "centre-of-mass distances"),
-                    req(
-                        "inertia",
-                        Ty::List(2),
-                        "kg m^2",
-                        "inertias about the centres of mass",
-                    ),
-                    req(
-                        "gravity",
-                        Ty::Num,
-                        "m/s^2",
-                        "in-plane gravity; 0 for a horizontal arm",
-                    ),
-                    opt(
-                        "payload",
-                        Ty::Num,
-                        "kg",
-                        "0",
-                        "point mass at the tip of link 2",
-                    ),
+                    req("inertia", Ty::List(2), "kg m^2", "inertias about the centres of mass"),
+                    req("gravity", Ty::Num, "m/s^2", "in-plane gravity; 0 for a horizontal arm"),
+                    opt("payload", Ty::Num, "kg", "0", "point mass at the tip of link 2"),
                 ],
             ),
             (
                 "urdf",
                 &[
-                    req(
-                        "file",
-                        Ty::Str,
-                        "",
-                        "URDF file, relative to the scenario file",
-                    ),
-                    opt(
-                        "tip",
-                        Ty::Str,
-                        "",
-                        "the only leaf",
-                        "tip link of a branching tree",
-                    ),
+                    req("file", Ty::Str, "", "URDF file, relative to the scenario file"),
+                    opt("tip", Ty::Str, "", "the only leaf", "tip link of a branching tree"),
                     GRAVITY3,
                     ARMATURE,
                     PAYLOAD_KEY,
@@ -440,12 +332,7 @@ pub const ROBOT: Section = Section {
             (
                 "dh",
                 &[
-                    req(
-                        "file",
-                        Ty::Str,
-                        "",
-                        "DH table (TOML), relative to the scenario file",
-                    ),
+                    req("file", Ty::Str, "", "DH table (TOML), relative to the scenario file"),
                     GRAVITY3,
                     ARMATURE,
                     PAYLOAD_KEY,
@@ -454,12 +341,7 @@ pub const ROBOT: Section = Section {
             (
                 "builtin",
                 &[
-                    req(
-                        "name",
-                        Ty::Str,
-                        "",
-                        "a built-in robot (`fuzzytrack robots`)",
-                    ),
+                    req("name", Ty::Str, "", "a built-in robot (`fuzzytrack robots`)"),
                     GRAVITY3,
                     ARMATURE,
                     PAYLOAD_KEY,
@@ -470,129 +352,65 @@ pub const ROBOT: Section = Section {
 };
 
 /// `payload = { ... }` of a chain robot.
+#[rustfmt::skip]
 pub const PAYLOAD: Section = Section {
     id: "payload",
     path: "robot.payload",
     doc: "a point mass carried by the last link",
     keys: &[
         req("mass", Ty::Num, "kg", "its mass"),
-        req(
-            "position",
-            Ty::List(3),
-            "m",
-            "its position in the last link's frame",
-        ),
+        req("position", Ty::List(3), "m", "its position in the last link's frame"),
     ],
     tag: None,
 };
 
 /// `[rig]`
+#[rustfmt::skip]
 pub const RIG: Section = Section {
     id: "rig",
     path: "rig",
     doc: "the joints' hardware: `all` for every joint, `joint` to override it per joint",
     keys: &[
-        opt(
-            "all",
-            Ty::Table("joint_rig"),
-            "",
-            "ideal hardware",
-            "hardware shared by every joint",
-        ),
-        opt(
-            "joint",
-            Ty::Table("joint_rig"),
-            "",
-            "none",
-            "[[rig.joint]]: one table per joint, each key overriding rig.all",
-        ),
+        opt("all", Ty::Table("joint_rig"), "", "ideal hardware", "hardware shared by every joint"),
+        opt("joint", Ty::Table("joint_rig"), "", "none", "[[rig.joint]]: one table per joint, each key overriding rig.all"),
     ],
     tag: None,
 };
 
 /// `[rig.all]` and `[[rig.joint]]`
+#[rustfmt::skip]
 pub const JOINT_RIG: Section = Section {
     id: "joint_rig",
     path: "rig.all",
     doc: "one joint's hardware (the same keys in [[rig.joint]])",
     keys: &[
-        opt(
-            "dac",
-            Ty::Table("dac"),
-            "",
-            "an ideal DAC (no limit, no quantisation)",
-            "the command's converter",
-        ),
-        opt(
-            "drive",
-            Ty::Table("drive"),
-            "",
-            "kind = \"torque\", gain = 1, limit = \"none\"",
-            "the power stage",
-        ),
-        opt(
-            "motor",
-            Ty::Table("motor"),
-            "",
-            "none (h_bridge drives need one)",
-            "the DC motor",
-        ),
-        opt(
-            "gear",
-            Ty::Table("gear"),
-            "",
-            "none (h_bridge drives need one)",
-            "the gearbox",
-        ),
-        opt(
-            "friction",
-            Ty::Table("friction"),
-            "",
-            "no friction",
-            "joint friction",
-        ),
-        opt(
-            "sensor",
-            Ty::Table("sensor"),
-            "",
-            "kind = \"exact\"",
-            "the position sensor",
-        ),
-        opt(
-            "velocity",
-            Ty::Table("velocity"),
-            "",
-            "kind = \"exact\"",
-            "the velocity estimate",
-        ),
+        opt("dac", Ty::Table("dac"), "", "an ideal DAC (no limit, no quantisation)", "the command's converter"),
+        opt("drive", Ty::Table("drive"), "", "kind = \"torque\", gain = 1, limit = \"none\"", "the power stage"),
+        opt("motor", Ty::Table("motor"), "", "none (h_bridge drives need one)", "the DC motor"),
+        opt("gear", Ty::Table("gear"), "", "none (h_bridge drives need one)", "the gearbox"),
+        opt("friction", Ty::Table("friction"), "", "no friction", "joint friction"),
+        opt("sensor", Ty::Table("sensor"), "", "kind = \"exact\"", "the position sensor"),
+        opt("velocity", Ty::Table("velocity"), "", "kind = \"exact\"", "the velocity estimate"),
     ],
     tag: None,
 };
 
 /// `dac`
+#[rustfmt::skip]
 pub const DAC: Section = Section {
     id: "dac",
     path: "rig.all.dac",
     doc: "the command's digital-to-analogue converter",
     keys: &[
-        req(
-            "limit",
-            Ty::Limit,
-            "command unit",
-            "output limit, or \"none\"",
-        ),
+        req("limit", Ty::Limit, "command unit", "output limit, or \"none\""),
         req("bits", Ty::Int, "", "resolution; 0 for ideal"),
-        req(
-            "range",
-            Ty::Num,
-            "command unit",
-            "half span of the quantiser",
-        ),
+        req("range", Ty::Num, "command unit", "half span of the quantiser"),
     ],
     tag: None,
 };
 
 /// `drive`
+#[rustfmt::skip]
 pub const DRIVE: Section = Section {
     id: "drive",
     path: "rig.all.drive",
@@ -621,18 +439,14 @@ pub const DRIVE: Section = Section {
 };
 
 /// `motor`
+#[rustfmt::skip]
 pub const MOTOR: Section = Section {
     id: "motor",
     path: "rig.all.motor",
     doc: "the DC motor (h_bridge drives)",
     keys: &[
         req("resistance", Ty::Num, "ohm", "armature resistance"),
-        req(
-            "inductance",
-            Ty::Num,
-            "H",
-            "armature inductance; 0 for a quasi-static current",
-        ),
+        req("inductance", Ty::Num, "H", "armature inductance; 0 for a quasi-static current"),
         req("torque_constant", Ty::Num, "N m/A", "torque constant"),
         req("back_emf_constant", Ty::Num, "V s/rad", "back-EMF constant"),
         req("rotor_inertia", Ty::Num, "kg m^2", "rotor inertia"),
@@ -641,66 +455,39 @@ pub const MOTOR: Section = Section {
 };
 
 /// `gear`
+#[rustfmt::skip]
 pub const GEAR: Section = Section {
     id: "gear",
     path: "rig.all.gear",
     doc: "the gearbox (h_bridge drives)",
     keys: &[
         req("ratio", Ty::Num, "", "reduction ratio"),
-        req(
-            "backlash_deg",
-            Ty::Num,
-            "deg at the joint",
-            "dead travel; 0 for none",
-        ),
-        req(
-            "stiffness",
-            Ty::Num,
-            "N m/rad",
-            "contact stiffness (with backlash)",
-        ),
-        req(
-            "damping",
-            Ty::Num,
-            "N m s/rad",
-            "contact damping (with backlash)",
-        ),
+        req("backlash_deg", Ty::Num, "deg at the joint", "dead travel; 0 for none"),
+        req("stiffness", Ty::Num, "N m/rad", "contact stiffness (with backlash)"),
+        req("damping", Ty::Num, "N m s/rad", "contact damping (with backlash)"),
     ],
     tag: None,
 };
 
 /// `friction`
+#[rustfmt::skip]
 pub const FRICTION: Section = Section {
     id: "friction",
     path: "rig.all.friction",
     doc: "joint friction",
     keys: &[
-        req(
-            "model",
-            Ty::Choice(&["smooth", "stick_slip"]),
-            "",
-            "tanh-smoothed or Karnopp stick-slip",
-        ),
+        req("model", Ty::Choice(&["smooth", "stick_slip"]), "", "tanh-smoothed or Karnopp stick-slip"),
         req("viscous", Ty::Num, "N m s/rad", "viscous coefficient"),
         req("coulomb", Ty::Num, "N m", "Coulomb friction"),
         req("static", Ty::Num, "N m", "static (breakaway) friction"),
-        req(
-            "stribeck_velocity",
-            Ty::Num,
-            "rad/s",
-            "speed over which static friction decays",
-        ),
-        req(
-            "zero_velocity",
-            Ty::Num,
-            "rad/s",
-            "smoothing width, or stick band",
-        ),
+        req("stribeck_velocity", Ty::Num, "rad/s", "speed over which static friction decays"),
+        req("zero_velocity", Ty::Num, "rad/s", "smoothing width, or stick band"),
     ],
     tag: None,
 };
 
 /// `sensor`
+#[rustfmt::skip]
 pub const SENSOR: Section = Section {
     id: "sensor",
     path: "rig.all.sensor",
@@ -713,32 +500,17 @@ pub const SENSOR: Section = Section {
                 "potentiometer",
                 &[
                     req("volts_per_deg", Ty::Num, "V/deg", "sensitivity"),
-                    req(
-                        "span_deg",
-                        Ty::Num,
-                        "deg",
-                        "electrical span (the reading saturates beyond half of it)",
-                    ),
+                    req("span_deg", Ty::Num, "deg", "electrical span (the reading saturates beyond half of it)"),
                     req("adc_bits", Ty::Int, "", "ADC resolution; 0 for ideal"),
                     req("adc_range_volts", Ty::Num, "V", "ADC half span"),
                     req("offset_volts", Ty::Num, "V", "ADC offset error"),
                     req("gain_error", Ty::Num, "", "ADC gain error"),
-                    req(
-                        "noise_rms_volts",
-                        Ty::Num,
-                        "V",
-                        "input noise, standard deviation",
-                    ),
+                    req("noise_rms_volts", Ty::Num, "V", "input noise, standard deviation"),
                 ],
             ),
             (
                 "encoder",
-                &[req(
-                    "counts_per_rev",
-                    Ty::Num,
-                    "counts per joint revolution",
-                    "resolution",
-                )],
+                &[req("counts_per_rev", Ty::Num, "counts per joint revolution", "resolution")],
             ),
             ("exact", &[]),
         ],
@@ -746,6 +518,7 @@ pub const SENSOR: Section = Section {
 };
 
 /// `velocity`
+#[rustfmt::skip]
 pub const VELOCITY: Section = Section {
     id: "velocity",
     path: "rig.all.velocity",
@@ -757,12 +530,7 @@ pub const VELOCITY: Section = Section {
             ("backward_difference", &[]),
             (
                 "filtered",
-                &[req(
-                    "cutoff_hz",
-                    Ty::Num,
-                    "Hz",
-                    "first-order low-pass cut-off",
-                )],
+                &[req("cutoff_hz", Ty::Num, "Hz", "first-order low-pass cut-off")],
             ),
             ("exact", &[]),
         ],
@@ -770,30 +538,20 @@ pub const VELOCITY: Section = Section {
 };
 
 /// `[trajectory]`
+#[rustfmt::skip]
 pub const TRAJECTORY: Section = Section {
     id: "trajectory",
     path: "trajectory",
     doc: "the reference: `all` for every joint, `joint` per joint",
     keys: &[
-        opt(
-            "all",
-            Ty::Table("joint_trajectory"),
-            "",
-            "none",
-            "the profile of every joint",
-        ),
-        opt(
-            "joint",
-            Ty::Table("joint_trajectory"),
-            "",
-            "none",
-            "[[trajectory.joint]]: one per joint, overriding trajectory.all",
-        ),
+        opt("all", Ty::Table("joint_trajectory"), "", "none", "the profile of every joint"),
+        opt("joint", Ty::Table("joint_trajectory"), "", "none", "[[trajectory.joint]]: one per joint, overriding trajectory.all"),
     ],
     tag: None,
 };
 
 /// `[trajectory.all]` and `[[trajectory.joint]]`
+#[rustfmt::skip]
 pub const JOINT_TRAJECTORY: Section = Section {
     id: "joint_trajectory",
     path: "trajectory.all",
@@ -819,13 +577,7 @@ pub const JOINT_TRAJECTORY: Section = Section {
                     req("end_deg", Ty::Num, "deg", "end position"),
                     opt("v_start_deg_s", Ty::Num, "deg/s", "0", "start velocity"),
                     opt("v_end_deg_s", Ty::Num, "deg/s", "0", "end velocity"),
-                    opt(
-                        "a_start_deg_s2",
-                        Ty::Num,
-                        "deg/s^2",
-                        "0",
-                        "start acceleration",
-                    ),
+                    opt("a_start_deg_s2", Ty::Num, "deg/s^2", "0", "start acceleration"),
                     opt("a_end_deg_s2", Ty::Num, "deg/s^2", "0", "end acceleration"),
                     req("duration", Ty::Num, "s", "length of the move"),
                 ],
@@ -836,20 +588,8 @@ pub const JOINT_TRAJECTORY: Section = Section {
                     req("start_deg", Ty::Num, "deg", "start position"),
                     req("end_deg", Ty::Num, "deg", "end position"),
                     req("duration", Ty::Num, "s", "length of the move"),
-                    opt(
-                        "cruise_velocity_deg_s",
-                        Ty::Num,
-                        "deg/s",
-                        "none (give this or blend_fraction)",
-                        "cruise speed",
-                    ),
-                    opt(
-                        "blend_fraction",
-                        Ty::Num,
-                        "",
-                        "none (give this or cruise_velocity_deg_s)",
-                        "blend time as a fraction of the duration",
-                    ),
+                    opt("cruise_velocity_deg_s", Ty::Num, "deg/s", "none (give this or blend_fraction)", "cruise speed"),
+                    opt("blend_fraction", Ty::Num, "", "none (give this or cruise_velocity_deg_s)", "blend time as a fraction of the duration"),
                 ],
             ),
             (
@@ -859,13 +599,7 @@ pub const JOINT_TRAJECTORY: Section = Section {
                     req("amplitude_deg", Ty::Num, "deg", "amplitude"),
                     req("frequency_hz", Ty::Num, "Hz", "frequency"),
                     opt("phase_deg", Ty::Num, "deg", "0", "phase"),
-                    opt(
-                        "duration",
-                        Ty::Num,
-                        "s",
-                        "none (forever)",
-                        "end time, held afterwards",
-                    ),
+                    opt("duration", Ty::Num, "s", "none (forever)", "end time, held afterwards"),
                 ],
             ),
             (
@@ -873,25 +607,9 @@ pub const JOINT_TRAJECTORY: Section = Section {
                 &[
                     req("offset_deg", Ty::Num, "deg", "centre q0"),
                     req("frequency_hz", Ty::Num, "Hz", "base frequency f"),
-                    req(
-                        "sin_deg",
-                        Ty::Numbers,
-                        "deg",
-                        "sine amplitudes of harmonics 1, 2, ... (as many as cos_deg)",
-                    ),
-                    req(
-                        "cos_deg",
-                        Ty::Numbers,
-                        "deg",
-                        "cosine amplitudes of harmonics 1, 2, ...",
-                    ),
-                    opt(
-                        "duration",
-                        Ty::Num,
-                        "s",
-                        "none (forever)",
-                        "end time, held afterwards",
-                    ),
+                    req("sin_deg", Ty::Numbers, "deg", "sine amplitudes of harmonics 1, 2, ... (as many as cos_deg)"),
+                    req("cos_deg", Ty::Numbers, "deg", "cosine amplitudes of harmonics 1, 2, ..."),
+                    opt("duration", Ty::Num, "s", "none (forever)", "end time, held afterwards"),
                 ],
             ),
             (
@@ -903,6 +621,7 @@ pub const JOINT_TRAJECTORY: Section = Section {
 };
 
 /// `[initial]`
+#[rustfmt::skip]
 pub const INITIAL: Section = Section {
     id: "initial",
     path: "initial",
@@ -915,57 +634,28 @@ pub const INITIAL: Section = Section {
 };
 
 /// `[metrics]`
+#[rustfmt::skip]
 pub const METRICS: Section = Section {
     id: "metrics",
     path: "metrics",
     doc: "performance measures",
     keys: &[
         req("window_start", Ty::Num, "s", "start of the measure window"),
-        opt(
-            "window_end",
-            Ty::Num,
-            "s",
-            "the end of the run",
-            "end of the measure window",
-        ),
-        req(
-            "settling_fraction",
-            Ty::Num,
-            "",
-            "settling band as a fraction of |e(0)|",
-        ),
-        req(
-            "settling_floor_deg",
-            Ty::Num,
-            "deg",
-            "smallest settling band",
-        ),
-        opt(
-            "settling_hold",
-            Ty::Num,
-            "s",
-            "1",
-            "time inside the band, before the end of the window, for a run to count as settled",
-        ),
+        opt("window_end", Ty::Num, "s", "the end of the run", "end of the measure window"),
+        req("settling_fraction", Ty::Num, "", "settling band as a fraction of |e(0)|"),
+        req("settling_floor_deg", Ty::Num, "deg", "smallest settling band"),
+        opt("settling_hold", Ty::Num, "s", "1", "time inside the band, before the end of the window, for a run to count as settled"),
     ],
     tag: None,
 };
 
-const NAME: Key = opt(
-    "name",
-    Ty::Str,
-    "",
-    "the kind in capitals (PD, FLC, ...)",
-    "display name, unique, used in file names",
-);
-const MODEL: Key = req(
-    "model",
-    Ty::Model,
-    "",
-    "the controller's own model of the robot",
-);
+#[rustfmt::skip]
+const NAME: Key = opt("name", Ty::Str, "", "the kind in capitals (PD, FLC, ...)", "display name, unique, used in file names");
+#[rustfmt::skip]
+const MODEL: Key = req("model", Ty::Model, "", "the controller's own model of the robot");
 
 /// `[[controller]]`
+#[rustfmt::skip]
 pub const CONTROLLER: Section = Section {
     id: "controller",
     path: "controller",
@@ -1000,26 +690,11 @@ pub const CONTROLLER: Section = Section {
             (
                 "fis",
                 &[
-                    req(
-                        "file",
-                        Ty::Str,
-                        "",
-                        "rule base: a path relative to the scenario file, or builtin:NAME",
-                    ),
+                    req("file", Ty::Str, "", "rule base: a path relative to the scenario file, or builtin:NAME"),
                     req("e_scale", Ty::PerJoint, "1/rad", "scale of e into input 1"),
-                    req(
-                        "ed_scale",
-                        Ty::PerJoint,
-                        "s/rad",
-                        "scale of ed into input 2",
-                    ),
+                    req("ed_scale", Ty::PerJoint, "s/rad", "scale of ed into input 2"),
                     req("output_scale", Ty::PerJoint, "command unit", "output scale"),
-                    req(
-                        "output_sign",
-                        Ty::Choice(&["command", "paper"]),
-                        "",
-                        "\"paper\": the output is eq. 25's u, the command its negative",
-                    ),
+                    req("output_sign", Ty::Choice(&["command", "paper"]), "", "\"paper\": the output is eq. 25's u, the command its negative"),
                 ],
             ),
             (
@@ -1034,46 +709,13 @@ pub const CONTROLLER: Section = Section {
                 "smc",
                 &[
                     req("c1", Ty::PerJoint, "1/s", "surface: ed + c1 e + c2 int(e)"),
-                    req(
-                        "c2",
-                        Ty::PerJoint,
-                        "1/s^2",
-                        "integral weight of the surface",
-                    ),
+                    req("c2", Ty::PerJoint, "1/s^2", "integral weight of the surface"),
                     req("k", Ty::PerJoint, "rad/s^2", "switching gain"),
-                    req(
-                        "boundary_layer",
-                        Ty::PerJoint,
-                        "rad/s",
-                        "saturation width phi",
-                    ),
-                    req(
-                        "estimate",
-                        Ty::Choice(&["constant", "model"]),
-                        "",
-                        "constant M_hat, h_hat, or the model's",
-                    ),
-                    opt(
-                        "m_hat",
-                        Ty::Matrix,
-                        "kg m^2",
-                        "none (needed with estimate = \"constant\")",
-                        "constant inertia estimate",
-                    ),
-                    opt(
-                        "h_hat",
-                        Ty::PerJoint,
-                        "N m",
-                        "none (needed with estimate = \"constant\")",
-                        "constant bias estimate",
-                    ),
-                    opt(
-                        "model",
-                        Ty::Model,
-                        "",
-                        "none (needed with estimate = \"model\")",
-                        "the controller's own model of the robot",
-                    ),
+                    req("boundary_layer", Ty::PerJoint, "rad/s", "saturation width phi"),
+                    req("estimate", Ty::Choice(&["constant", "model"]), "", "constant M_hat, h_hat, or the model's"),
+                    opt("m_hat", Ty::Matrix, "kg m^2", "none (needed with estimate = \"constant\")", "constant inertia estimate"),
+                    opt("h_hat", Ty::PerJoint, "N m", "none (needed with estimate = \"constant\")", "constant bias estimate"),
+                    opt("model", Ty::Model, "", "none (needed with estimate = \"model\")", "the controller's own model of the robot"),
                 ],
             ),
         ],

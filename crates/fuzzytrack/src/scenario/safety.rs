@@ -32,127 +32,39 @@ use crate::error::ParamError;
 use crate::safety::{CommandViolation, SafeCommand, SafetyConfig};
 
 /// `[safety]` in the key table (`fuzzytrack scenario keys safety`).
+#[rustfmt::skip]
 pub const KEYS: Section = Section {
     id: "safety",
     path: "safety",
     doc: "the safety supervisor's limits, each optional: a number for every joint or a list \
           with one per joint (absent: nothing checked)",
     keys: &[
-        opt(
-            "safe_command",
-            Ty::Choice(&["zero", "hold"]),
-            "",
-            "\"zero\"",
-            "what the drive is left at after a trip",
-        ),
-        opt(
-            "position_min_deg",
-            Ty::PerJoint,
-            "deg",
-            "none",
-            "lowest measured position",
-        ),
-        opt(
-            "position_max_deg",
-            Ty::PerJoint,
-            "deg",
-            "none",
-            "highest measured position",
-        ),
-        opt(
-            "velocity_max_deg_s",
-            Ty::PerJoint,
-            "deg/s",
-            "none",
-            "largest |estimated velocity|",
-        ),
-        opt(
-            "tracking_error_max_deg",
-            Ty::PerJoint,
-            "deg",
-            "none",
-            "largest |q_ref - q_meas|",
-        ),
-        opt(
-            "command_max",
-            Ty::PerJoint,
-            "V or N m",
-            "none",
-            "largest |command|, in the drive's unit",
-        ),
-        opt(
-            "command_slew_max",
-            Ty::PerJoint,
-            "V/s or N m/s",
-            "none",
-            "largest |change of the command| per second",
-        ),
-        opt(
-            "command_violation",
-            Ty::Choice(&["clamp", "trip"]),
-            "",
-            "\"clamp\"",
-            "a command beyond command_max or command_slew_max: clamp it, or trip",
-        ),
-        opt(
-            "watchdog_periods",
-            Ty::Int,
-            "",
-            "none",
-            "periods in a row without a fresh sample that trip",
-        ),
-        opt(
-            "sensor",
-            Ty::Table("safety.sensor"),
-            "",
-            "none",
-            "plausibility of the position readings",
-        ),
+        opt("safe_command", Ty::Choice(&["zero", "hold"]), "", "\"zero\"", "what the drive is left at after a trip"),
+        opt("position_min_deg", Ty::PerJoint, "deg", "none", "lowest measured position"),
+        opt("position_max_deg", Ty::PerJoint, "deg", "none", "highest measured position"),
+        opt("velocity_max_deg_s", Ty::PerJoint, "deg/s", "none", "largest |estimated velocity|"),
+        opt("tracking_error_max_deg", Ty::PerJoint, "deg", "none", "largest |q_ref - q_meas|"),
+        opt("command_max", Ty::PerJoint, "V or N m", "none", "largest |command|, in the drive's unit"),
+        opt("command_slew_max", Ty::PerJoint, "V/s or N m/s", "none", "largest |change of the command| per second"),
+        opt("command_violation", Ty::Choice(&["clamp", "trip"]), "", "\"clamp\"", "a command beyond command_max or command_slew_max: clamp it, or trip"),
+        opt("watchdog_periods", Ty::Int, "", "none", "periods in a row without a fresh sample that trip"),
+        opt("sensor", Ty::Table("safety.sensor"), "", "none", "plausibility of the position readings"),
     ],
     tag: None,
 };
 
 /// `[safety.sensor]` in the key table.
+#[rustfmt::skip]
 pub const SENSOR_KEYS: Section = Section {
     id: "safety.sensor",
     path: "safety.sensor",
     doc: "plausibility of the position readings, each optional (absent: not checked)",
     keys: &[
-        opt(
-            "min_deg",
-            Ty::PerJoint,
-            "deg",
-            "none",
-            "lowest plausible reading",
-        ),
-        opt(
-            "max_deg",
-            Ty::PerJoint,
-            "deg",
-            "none",
-            "highest plausible reading",
-        ),
-        opt(
-            "jump_max_deg",
-            Ty::PerJoint,
-            "deg",
-            "none",
-            "largest change of a reading in one period",
-        ),
-        opt(
-            "stuck_periods",
-            Ty::Int,
-            "",
-            "none",
-            "a reading unchanged for this many periods while |command| >= stuck_command is stuck",
-        ),
-        opt(
-            "stuck_command",
-            Ty::PerJoint,
-            "V or N m",
-            "none",
-            "the command above which an unchanging reading counts as stuck",
-        ),
+        opt("min_deg", Ty::PerJoint, "deg", "none", "lowest plausible reading"),
+        opt("max_deg", Ty::PerJoint, "deg", "none", "highest plausible reading"),
+        opt("jump_max_deg", Ty::PerJoint, "deg", "none", "largest change of a reading in one period"),
+        opt("stuck_periods", Ty::Int, "", "none", "a reading unchanged for this many periods while |command| >= stuck_command is stuck"),
+        opt("stuck_command", Ty::PerJoint, "V or N m", "none", "the command above which an unchanging reading counts as stuck"),
     ],
     tag: None,
 };

@@ -121,7 +121,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn map_where(m: bool, x: Self, f: fn(f64) -> f64, other: Self) -> Self {
-        if m { f(x) } else { other }
+        if m { fall_back(f, x) } else { other }
     }
     #[inline(always)]
     fn exponent_part(self) -> Self {
@@ -138,6 +138,16 @@ impl Real for f64 {
         let entry = table[(k & 63) as usize].to_bits();
         f64::from_bits(entry.wrapping_add((i64::from(k >> 6) as u64) << 52))
     }
+}
+
+/// `f(x)` out of line. The C library's functions are LLVM intrinsics that it may compute
+/// before the branch that needs them (they have no side effects), which would make every
+/// scalar `exp` pay for the C library's too; a call to a function that is never inlined is
+/// not moved.
+#[cold]
+#[inline(never)]
+fn fall_back(f: fn(f64) -> f64, x: f64) -> f64 {
+    f(x)
 }
 
 #[cfg(target_arch = "x86_64")]

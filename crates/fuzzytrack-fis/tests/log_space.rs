@@ -153,3 +153,75 @@ fn a_tiny_term_log_beside_a_large_one_is_not_rounded_away() {
         );
     }
 }
+
+/// A Sugeno system with wtaver and product AND, Gaussian terms `A` on `x1` and `B` on `x2`
+/// (sigma 1, centre 0), outputs `one` (1) and `zero` (0), and the given rules.
+fn two_gaussians(rules: &[fuzzytrack_fis::RuleDef]) -> Fis {
+    use fuzzytrack_fis::{AndMethod, FisDefinition, InputDef, MembershipFunction as M, OutputDef};
+    let g = M::Gaussian { sigma: 1.0, c: 0.0 };
+    let mut def = FisDefinition::new("two", FisType::Sugeno)
+        .input(InputDef::new("x1", [-100.0, 100.0]).term("A", g.clone()))
+        .input(InputDef::new("x2", [-100.0, 100.0]).term("B", g))
+        .output(
+            OutputDef::new("z", [0.0, 1.0])
+                .term(
+                    "one",
+                    fuzzytrack_fis::MembershipFunction::Constant { value: 1.0 },
+                )
+                .term(
+                    "zero",
+                    fuzzytrack_fis::MembershipFunction::Constant { value: 0.0 },
+                ),
+        );
+    for r in rules {
+        def = def.rule(r.clone());
+    }
+    def.and_method = AndMethod::Prod;
+    def.defuzz_method = DefuzzMethod::Wtaver;
+    Fis::new(def).unwrap()
+}
+
+#[test]
+fn a_not_of_a_degree_next_to_one_keeps_the_other_terms_exact() {
+    use fuzzytrack_fis::RuleDef;
+    // Rule 1: NOT A and B -> one; rule 2: NOT A -> zero. The common factor 1 - mu_A cancels
+    // in the weighted average: z = mu_B / (mu_B + 1), whatever mu_A. At x1 = 1e-150,
+    // mu_A = exp(-5e-301): 1 - mu_A = 5e-301 underflows nothing in log space, but its log,
+    // about -691.5, carries an ulp of 1.1e-13; the rule logs must be added exactly (they
+    // are beyond the magnitude 64 where plain sums are accurate to 1e-14), else rounding
+    // the sum -691.5 + ln mu_B shows in z at the 1e-14 level.
+    let fis = two_gaussians(&[RuleDef::and(&[-1, 1], &[1]), RuleDef::and(&[-1, 0], &[2])]);
+    assert!(fis.uses_log_space());
+    let mut data = fis.make_data();
+    let mut z = [0.0];
+    for x2 in [0.3, 0.7, 1.3, 2.9] {
+        let mu_b = (-x2 * x2 / 2.0f64).exp();
+        let want = mu_b / (mu_b + 1.0);
+        fis.evaluate(&mut data, &[1e-150, x2], &mut z);
+        assert!(
+            (z[0] - want).abs() <= 4e-16,
+            "x2 = {x2}: {} vs {want} (off by {:e})",
+            z[0],
+            z[0] - want
+        );
+    }
+}
+
+#[test]
+fn a_rule_of_weight_zero_has_strength_zero_and_log_minus_infinity() {
+    use fuzzytrack_fis::RuleDef;
+    // At x1 = 10 the term log is -50 (beyond the plain range, so double-double sums): rule 2
+    // has weight 0, so strength 0 and log -inf; rule 1 decides alone: z = 1.
+    let fis = two_gaussians(&[
+        RuleDef::and(&[1, 0], &[1]),
+        RuleDef::and(&[1, 0], &[2]).weight(0.0),
+    ]);
+    for x1 in [10.0, 1.0] {
+        let ex = fis.explain(&[x1, 0.0]);
+        assert_eq!(ex.rules[1].strength, 0.0, "x1 = {x1}");
+        assert_eq!(ex.rules[1].ln_strength, f64::NEG_INFINITY, "x1 = {x1}");
+        assert_eq!(ex.rules[1].relative, 0.0, "x1 = {x1}");
+        assert_eq!(ex.rules[0].ln_strength, -x1 * x1 / 2.0, "x1 = {x1}");
+        assert_eq!(ex.outputs[0], 1.0);
+    }
+}

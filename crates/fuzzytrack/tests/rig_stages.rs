@@ -463,6 +463,19 @@ fn friction_validation_names_the_key() {
         }),
         "zero_velocity"
     );
+    // Every broken rule at once: static below Coulomb, and the width that Coulomb friction
+    // needs (even with the static friction 0).
+    let keys =
+        |f: FrictionParams| -> Vec<String> { f.problems().into_iter().map(|p| p.key).collect() };
+    assert_eq!(
+        keys(FrictionParams {
+            coulomb: 1.0,
+            stiction: 0.0,
+            zero_velocity: 0.0,
+            ..f
+        }),
+        ["static", "zero_velocity"]
+    );
     // Static friction alone (no Coulomb) still needs the width.
     assert_eq!(
         key(FrictionParams {

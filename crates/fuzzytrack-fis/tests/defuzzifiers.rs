@@ -366,3 +366,61 @@ fn two_rules_on_one_term_under_every_implication_and_aggregation() {
         assert_abs_diff_eq!(eval1(&fis, 3.0), want, epsilon = 1e-12);
     }
 }
+
+#[test]
+fn two_samples_are_enough_and_one_is_not() {
+    // [1, 1] at y = 0 and 10: centroid 5, bisector 0 (the running sum reaches half the
+    // total, 1, at the first point), mom 5. One sample has no spacing: None.
+    assert_eq!(defuzzify(D::Centroid, &[1.0, 1.0], [0.0, 10.0]), Some(5.0));
+    assert_eq!(defuzzify(D::Bisector, &[1.0, 1.0], [0.0, 10.0]), Some(0.0));
+    assert_eq!(defuzzify(D::Mom, &[1.0, 3.0], [0.0, 10.0]), Some(10.0));
+    assert_eq!(defuzzify(D::Centroid, &[1.0], [0.0, 10.0]), None);
+    assert_eq!(defuzzify(D::Centroid, &[], [0.0, 10.0]), None);
+}
+
+#[test]
+fn a_centroid_that_overflows_gives_the_default_and_says_so() {
+    // Output range [0, 1.7e308], one rule firing 'y is ALL' (1 on the whole range) at full
+    // strength: the centroid's sum of y_k over the 101 points is 50.5 * 1.7e308, beyond the
+    // largest double, so the output is the range's middle, 8.5e307, with status NonFinite.
+    use fuzzytrack_fis::OutputStatus;
+    let top = 1.7e308;
+    let all = M::Trapezoidal {
+        a: -1.0,
+        b: 0.0,
+        c: top,
+        d: top,
+    };
+    let def = FisDefinition::new("huge", FisType::Mamdani)
+        .input(InputDef::new("x", [0.0, 10.0]).term(
+            "any",
+            M::Trapezoidal {
+                a: -1.0,
+                b: 0.0,
+                c: 10.0,
+                d: 11.0,
+            },
+        ))
+        .output(OutputDef::new("y", [0.0, top]).term("ALL", all))
+        .rule(RuleDef::and(&[1], &[1]));
+    let fis = Fis::new(def).unwrap();
+    let mut data = fis.make_data();
+    let mut y = [0.0];
+    fis.evaluate(&mut data, &[3.0], &mut y);
+    assert_eq!((y[0], data.status(0)), (top / 2.0, OutputStatus::NonFinite));
+}
+
+#[test]
+fn som_and_lom_break_a_tie_of_magnitudes_towards_the_first_point() {
+    // MATLAB's defuzz.m: tmp = x(mf == max(mf)); [~, which] = min(abs(tmp)) (som) or
+    // max(abs(tmp)) (lom); out = tmp(which). min and max return the first index of a tie,
+    // so of two maxima at -y and +y the first, -y, wins. Samples at y = -2, -1, 0, 1, 2.
+    assert_eq!(
+        defuzzify(D::Som, &[0.0, 1.0, 0.0, 1.0, 0.0], [-2.0, 2.0]),
+        Some(-1.0)
+    );
+    assert_eq!(
+        defuzzify(D::Lom, &[1.0, 0.0, 0.0, 0.0, 1.0], [-2.0, 2.0]),
+        Some(-2.0)
+    );
+}

@@ -668,8 +668,9 @@ fn model_source(
     Ok(model)
 }
 
-/// The name of a controller of kind `kind` that has no `name`.
-pub(super) fn default_name(kind: &str) -> &'static str {
+/// The name of a controller of kind `kind` that has no `name` (`""` for an unknown kind).
+#[must_use]
+pub fn default_name(kind: &str) -> &'static str {
     match kind {
         "pd" => "PD",
         "flc" => "FLC",

@@ -42,7 +42,7 @@ pub mod schema;
 pub mod study_tune;
 pub mod warnings;
 
-pub use build::{ControllerSpec, NamedController};
+pub use build::{ControllerSpec, NamedController, default_name as default_controller_name};
 pub use check::Problem;
 pub use controller::ScenarioController;
 pub use named::{LookupError, load_named};

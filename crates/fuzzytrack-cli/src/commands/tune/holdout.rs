@@ -11,7 +11,7 @@ use std::path::Path;
 
 use anyhow::{Context, anyhow};
 use fuzzytrack::metrics;
-use fuzzytrack::scenario::Scenario;
+use fuzzytrack::scenario::{Scenario, default_controller_name};
 use fuzzytrack::study::results::{self, Journal, Manifest};
 use fuzzytrack::study::{ControllerRun, Shard, Study, StudyOptions, TrialResult, summary};
 use fuzzytrack::tune::search::ThreadPool;
@@ -133,18 +133,9 @@ fn scenario_text(
     toml::to_string(&t).map_err(|e| failed(format!("hold-out scenario: {e}")))
 }
 
-/// The name a `[[controller]]` table gets without a `name` key.
+/// The name a `[[controller]]` table gets without a `name` key: the scenario's own rule.
 fn default_name(c: &Value) -> String {
-    match c.get("kind").and_then(Value::as_str) {
-        Some("pd") => "PD",
-        Some("flc") => "FLC",
-        Some("ctc") => "CTC",
-        Some("smc") => "SMC",
-        Some("pd_gravity") => "PD+G",
-        Some("fis") => "FIS",
-        _ => "",
-    }
-    .to_owned()
+    default_controller_name(c.get("kind").and_then(Value::as_str).unwrap_or("")).to_owned()
 }
 
 /// Every controller on trial `k` (on the idealised rig if `ideal`).
